@@ -1,0 +1,46 @@
+//! Command-line front end: raw arguments (clap) per subcommand, one file each.
+
+use clap::{Parser, Subcommand};
+
+mod demo;
+mod inspect;
+mod plan;
+mod roadmap;
+mod simulate;
+mod tsp;
+
+/// Plan, check and simulate collision-free UAV surveillance missions.
+#[derive(Debug, Parser)]
+#[command(name = "sortie", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Build the Voronoi roadmap of a map and write it with figures and a report.
+    Roadmap(roadmap::Args),
+    /// Solve a TSPLIB instance (one vehicle) or its min-max mTSP (several).
+    Tsp(tsp::Args),
+    /// Plan a whole mission: roadmap, times, tours, deconfliction, blobs, exports.
+    Plan(plan::Args),
+    /// Plan and simulate 4 vehicles over the embedded default map into ./sortie-demo/.
+    Demo(demo::Args),
+    /// Fly mission blobs (or a plan directory) in the simulation harness and report metrics.
+    Simulate(simulate::Args),
+    /// Print what a mission blob holds.
+    Inspect(inspect::Args),
+}
+
+/// Runs the chosen subcommand.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Roadmap(a) => roadmap::run(a),
+        Command::Tsp(a) => tsp::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Demo(a) => demo::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Inspect(a) => inspect::run(a),
+    }
+}

@@ -1,0 +1,1 @@
+//! Exports: GeoJSON, KML, SVG figures.

@@ -1,0 +1,13 @@
+//! sortie-planner: the host side of sortie.
+//!
+//! Each stage is a plain function from one value to the next (see DESIGN.md):
+//! map ingest → error budget → buffer + Voronoi roadmap → speed profiles and all-pairs travel
+//! times → allocation and tours → deconfliction and timed schedules → mission blobs and exports.
+
+pub mod budget;
+pub mod export;
+pub mod map;
+pub mod paths;
+pub mod roadmap;
+pub mod timing;
+pub mod tours;

@@ -1,0 +1,1 @@
+//! Map ingest: GeoJSON, OSM XML/PBF → obstacles in local ENU metres.

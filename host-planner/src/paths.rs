@@ -1,0 +1,1 @@
+//! Turn-aware all-pairs shortest paths over the roadmap.

@@ -1,0 +1,1 @@
+//! Time-optimal speed profiles, vehicle profiles, energy and wind.

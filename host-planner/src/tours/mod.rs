@@ -1,0 +1,1 @@
+//! Tour solvers: memetic GA, region division (URD, KVRD), NEA, min-max mTSP.

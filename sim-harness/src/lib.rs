@@ -1,0 +1,1 @@
+//! sortie-sim: the simulation harness that drives the real `sortie-core` code.

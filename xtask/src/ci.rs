@@ -1,0 +1,76 @@
+//! `cargo xtask ci`: the same checks locally and in CI.
+
+use anyhow::Result;
+
+use crate::{cargo, run};
+
+/// Target triple of the companion MCU (Cortex-M4F).
+pub const MCU_TARGET: &str = "thumbv7em-none-eabihf";
+
+pub fn run_ci() -> Result<()> {
+    step("fmt", cargo().args(["fmt", "--all", "--check"]))?;
+    step(
+        "clippy (host crates)",
+        cargo().args([
+            "clippy",
+            "--workspace",
+            "--exclude",
+            "sortie-firmware",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]),
+    )?;
+    step(
+        "clippy (firmware)",
+        cargo().args([
+            "clippy",
+            "-p",
+            "sortie-firmware",
+            "--target",
+            MCU_TARGET,
+            "--",
+            "-D",
+            "warnings",
+        ]),
+    )?;
+    step(
+        "tests",
+        cargo().args(["test", "--workspace", "--exclude", "sortie-firmware"]),
+    )?;
+    step(
+        "core for the MCU",
+        cargo().args([
+            "build",
+            "-p",
+            "sortie-core",
+            "--target",
+            MCU_TARGET,
+            "--no-default-features",
+        ]),
+    )?;
+    step(
+        "firmware",
+        cargo().args([
+            "build",
+            "-p",
+            "sortie-firmware",
+            "--target",
+            MCU_TARGET,
+            "--profile",
+            "firmware",
+        ]),
+    )?;
+    eprintln!("xtask ci: all steps passed");
+    Ok(())
+}
+
+pub fn run() -> Result<()> {
+    run_ci()
+}
+
+fn step(name: &str, cmd: &mut std::process::Command) -> Result<()> {
+    eprintln!("\n=== {name} ===");
+    run(cmd)
+}

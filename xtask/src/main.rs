@@ -1,0 +1,68 @@
+//! `cargo xtask <task>`: the one script that runs the same locally and in CI.
+//!
+//! Tasks:
+//! * `ci` — fmt check, clippy `-D warnings`, every test, the core for thumbv7em, the firmware.
+//! * `bench <name>` — run a benchmark that prints a table (`cargo xtask bench list` lists them).
+
+use std::process::Command;
+
+use anyhow::{Context, Result, bail};
+
+mod ci;
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("ci") => ci::run(),
+        Some("bench") => bench(&args[1..]),
+        _ => {
+            eprintln!("usage: cargo xtask <ci | bench NAME [ARGS...]>");
+            bail!("unknown or missing task")
+        }
+    }
+}
+
+/// Benchmarks: (name, package, bench target).
+const BENCHES: &[(&str, &str, &str)] = &[
+    ("sim", "sortie-sim", "sim"),
+    ("roadmap", "sortie-planner", "roadmap"),
+    ("paths", "sortie-planner", "paths"),
+    ("tsp", "sortie-planner", "tsp"),
+    ("plan", "sortie-planner", "plan"),
+];
+
+fn bench(args: &[String]) -> Result<()> {
+    let Some(name) = args.first() else {
+        bail!("usage: cargo xtask bench <NAME|list> [ARGS...]")
+    };
+    if name == "list" {
+        for (n, p, _) in BENCHES {
+            println!("{n:10} ({p})");
+        }
+        return Ok(());
+    }
+    let Some((_, package, target)) = BENCHES.iter().find(|(n, _, _)| n == name) else {
+        bail!("no benchmark named {name:?}; `cargo xtask bench list` lists them")
+    };
+    let mut cmd = cargo();
+    cmd.args(["bench", "-p", package, "--bench", target, "--"])
+        .args(&args[1..]);
+    run(&mut cmd)
+}
+
+/// A `cargo` command using the same cargo that runs xtask.
+pub fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+/// Runs a command, echoing it, and fails if it fails.
+pub fn run(cmd: &mut Command) -> Result<()> {
+    eprintln!("$ {cmd:?}");
+    let status = cmd
+        .status()
+        .with_context(|| format!("could not start {cmd:?}"))?;
+    if !status.success() {
+        bail!("{cmd:?} failed with {status}");
+    }
+    Ok(())
+}
