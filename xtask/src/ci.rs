@@ -2,12 +2,13 @@
 
 use anyhow::Result;
 
-use crate::{cargo, run};
+use crate::cargo;
 
 /// Target triple of the companion MCU (Cortex-M4F).
 pub const MCU_TARGET: &str = "thumbv7em-none-eabihf";
 
-pub fn run_ci() -> Result<()> {
+/// Runs every CI step in order, stopping at the first failure.
+pub fn run() -> Result<()> {
     step("fmt", cargo().args(["fmt", "--all", "--check"]))?;
     step(
         "clippy (host crates)",
@@ -66,11 +67,7 @@ pub fn run_ci() -> Result<()> {
     Ok(())
 }
 
-pub fn run() -> Result<()> {
-    run_ci()
-}
-
 fn step(name: &str, cmd: &mut std::process::Command) -> Result<()> {
     eprintln!("\n=== {name} ===");
-    run(cmd)
+    crate::run(cmd)
 }
