@@ -1,1 +1,12 @@
-//! Time-optimal speed profiles, vehicle profiles, energy and wind.
+//! Travel times: vehicle profiles, energy models, wind, the 1D time-optimal speed profile
+//! (SPEC.md step 7) and the surveillance targets that the all-pairs search connects.
+
+pub mod energy;
+pub mod profile;
+pub mod speed_profile;
+pub mod wind;
+
+pub use energy::EnergyModel;
+pub use profile::{Endurance, EnduranceExceeded, ProfileError, VehicleProfile};
+pub use speed_profile::{Sample, SpeedProfile, SpeedProfileError};
+pub use wind::{Allowances, Wind};
