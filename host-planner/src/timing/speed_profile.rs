@@ -307,10 +307,10 @@ pub fn path_geometry(
         }
         if k + 1 < edges.len() {
             let alpha = roadmap.turn_angle(eid, nodes[k + 1], edges[k + 1]);
-            if !profile.is_straight_through(alpha) {
-                if let Some(c) = caps.last_mut() {
-                    *c = profile.vmin;
-                }
+            if !profile.is_straight_through(alpha)
+                && let Some(c) = caps.last_mut()
+            {
+                *c = profile.vmin;
             }
         }
     }

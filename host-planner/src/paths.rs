@@ -1,1 +1,0 @@
-//! Turn-aware all-pairs shortest paths over the roadmap.

@@ -1,0 +1,258 @@
+//! Turn-aware all-pairs shortest paths over the roadmap (SPEC.md step 8).
+//!
+//! The search runs on (node, incoming edge) states, so a turn is only taken when the node's
+//! clearance is at least the road width `et2(α)` the turn needs; it minimises time (default),
+//! distance or energy, parallel over the sources with rayon, and keeps a compact predecessor tree
+//! per source (one byte per state) for path recovery. See [`graph`] for the cost model.
+
+mod dijkstra;
+mod graph;
+mod summary;
+pub mod synthetic;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::roadmap::{EdgeId, NodeId, Roadmap};
+use crate::timing::{VehicleProfile, Wind};
+
+use dijkstra::{Scratch, best_arrival, search};
+use graph::{NO_SLOT, StateGraph};
+
+pub use summary::MatrixSummary;
+
+/// What the search minimises. Time and energy are always accumulated along the chosen path.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// Flight time (the default).
+    #[default]
+    Time,
+    /// Geometric length.
+    Distance,
+    /// Energy of the time-optimal profile.
+    Energy,
+}
+
+impl std::str::FromStr for Objective {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "time" => Ok(Objective::Time),
+            "distance" => Ok(Objective::Distance),
+            "energy" => Ok(Objective::Energy),
+            other => Err(format!(
+                "unknown objective `{other}` (expected time, distance or energy)"
+            )),
+        }
+    }
+}
+
+/// Why the all-pairs search could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PathsError {
+    /// A target is not a roadmap node.
+    #[error("target {index} is node {node}, but the roadmap has {n_nodes} nodes")]
+    BadTarget {
+        /// Index in the target list.
+        index: usize,
+        /// The node id given.
+        node: NodeId,
+        /// Number of roadmap nodes.
+        n_nodes: usize,
+    },
+    /// The roadmap cannot be searched (e.g. a node with too many incident edges).
+    #[error("roadmap cannot be searched: {0}")]
+    Graph(String),
+}
+
+/// A recovered path: its nodes and the edges between them (`edges.len() + 1 == nodes.len()`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Path {
+    /// Nodes from the start target to the end target.
+    pub nodes: Vec<NodeId>,
+    /// Edges flown, in order.
+    pub edges: Vec<EdgeId>,
+}
+
+/// The travel-time matrix between targets, for one vehicle profile and wind.
+///
+/// Entry `i * n + j` (n = number of targets) is leg `targets[i] → targets[j]`, which starts and
+/// ends at `vmin` (the speed a target is passed at). Unreachable legs are `f32::INFINITY` and are
+/// counted in `unreachable`.
+#[derive(Debug, Clone)]
+pub struct TravelTimes {
+    /// The roadmap nodes that are targets, in matrix order.
+    pub targets: Vec<NodeId>,
+    /// Travel time, s, row-major n×n.
+    pub time: Vec<f32>,
+    /// Energy of the leg's time-optimal profile, J, row-major n×n.
+    pub energy: Vec<f32>,
+    /// What the paths minimise.
+    pub objective: Objective,
+    /// The wind the matrix was computed for.
+    pub wind: Wind,
+    /// Number of ordered pairs `i ≠ j` with no feasible path.
+    pub unreachable: usize,
+    /// Turns refused because the node's clearance is below `et2(α)`.
+    pub refused_turns: usize,
+    /// Directed edges the wind makes unflyable.
+    pub unflyable_edges: usize,
+    graph: StateGraph,
+    /// Slot of the best arriving edge at `targets[j]` for each pair (`NO_SLOT` on the diagonal).
+    arrival_slot: Vec<u8>,
+    /// Per source, the predecessor slot of every state.
+    trees: Vec<u8>,
+}
+
+/// Computes the turn-aware travel times between all pairs of `targets` (all roadmap nodes when
+/// the list is empty is *not* implied: pass `timing::targets::all_nodes` for the paper's default).
+pub fn all_pairs(
+    roadmap: &Roadmap,
+    targets: &[NodeId],
+    profile: &VehicleProfile,
+    wind: &Wind,
+    objective: Objective,
+) -> Result<TravelTimes, PathsError> {
+    let n_nodes = roadmap.nodes.len();
+    if let Some((index, &node)) = targets
+        .iter()
+        .enumerate()
+        .find(|(_, t)| **t as usize >= n_nodes)
+    {
+        return Err(PathsError::BadTarget {
+            index,
+            node,
+            n_nodes,
+        });
+    }
+    let graph = StateGraph::build(roadmap, profile, wind, objective).map_err(PathsError::Graph)?;
+    let n = targets.len();
+    let ns = graph.n_states();
+    let mut time = vec![f32::INFINITY; n * n];
+    let mut energy = vec![f32::INFINITY; n * n];
+    let mut arrival_slot = vec![NO_SLOT; n * n];
+    let stride = ns.max(1);
+    let mut trees = vec![NO_SLOT; n * stride];
+    if n > 0 {
+        time.par_chunks_mut(n)
+            .zip(energy.par_chunks_mut(n))
+            .zip(arrival_slot.par_chunks_mut(n))
+            .zip(trees.par_chunks_mut(stride))
+            .enumerate()
+            .for_each_init(
+                || Scratch::new(ns),
+                |scratch, (i, (((t_row, e_row), s_row), tree))| {
+                    let tree = &mut tree[..ns];
+                    search(&graph, targets[i], scratch, tree);
+                    for (j, &v) in targets.iter().enumerate() {
+                        if v == targets[i] {
+                            t_row[j] = 0.0;
+                            e_row[j] = 0.0;
+                        } else if let Some((slot, d)) = best_arrival(&graph, v, &scratch.cost) {
+                            t_row[j] = scratch.time[d as usize] + graph.leg_time;
+                            e_row[j] = scratch.energy[d as usize] + graph.leg_energy;
+                            s_row[j] = slot;
+                        }
+                    }
+                },
+            );
+    }
+    let unreachable = time.iter().filter(|t| t.is_infinite()).count();
+    Ok(TravelTimes {
+        targets: targets.to_vec(),
+        time,
+        energy,
+        objective,
+        wind: *wind,
+        unreachable,
+        refused_turns: graph.refused_turns,
+        unflyable_edges: graph.unflyable_edges,
+        graph,
+        arrival_slot,
+        trees,
+    })
+}
+
+impl TravelTimes {
+    /// Number of targets.
+    pub fn len(&self) -> usize {
+        self.targets.len()
+    }
+
+    /// Whether there are no targets.
+    pub fn is_empty(&self) -> bool {
+        self.targets.is_empty()
+    }
+
+    /// Travel time from target `i` to target `j`, s; `None` if unreachable.
+    pub fn time(&self, i: usize, j: usize) -> Option<f32> {
+        let t = self.time[i * self.len() + j];
+        t.is_finite().then_some(t)
+    }
+
+    /// Energy from target `i` to target `j`, J; `None` if unreachable.
+    pub fn energy(&self, i: usize, j: usize) -> Option<f32> {
+        let e = self.energy[i * self.len() + j];
+        e.is_finite().then_some(e)
+    }
+
+    /// The ordered pairs `(i, j)`, `i ≠ j`, with no feasible path, in row order.
+    pub fn unreachable_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let n = self.len();
+        self.time
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.is_infinite())
+            .map(move |(k, _)| (k / n, k % n))
+    }
+
+    /// The path from target `i` to target `j` (`None` if unreachable; a single node if `i == j`
+    /// or both targets are the same node).
+    pub fn path(&self, i: usize, j: usize) -> Option<Path> {
+        let n = self.len();
+        let (src, dst) = (self.targets[i], self.targets[j]);
+        if src == dst {
+            return Some(Path {
+                nodes: vec![src],
+                edges: Vec::new(),
+            });
+        }
+        if self.time[i * n + j].is_infinite() {
+            return None;
+        }
+        let ns = self.graph.n_states();
+        let stride = ns.max(1);
+        let tree = &self.trees[i * stride..i * stride + ns];
+        let slot = self.arrival_slot[i * n + j];
+        let mut d = *self.graph.arriving_at(dst).get(slot as usize)?;
+        let mut edges = Vec::new();
+        let mut nodes = vec![dst];
+        for _ in 0..=ns {
+            edges.push(d / 2);
+            let tail = self.graph.tail[d as usize];
+            nodes.push(tail);
+            let p = tree[d as usize];
+            if p == NO_SLOT {
+                edges.reverse();
+                nodes.reverse();
+                return (tail == src).then_some(Path { nodes, edges });
+            }
+            d = *self.graph.arriving_at(tail).get(p as usize)?;
+        }
+        None
+    }
+
+    /// Bytes held by the matrix, the arrival slots and the predecessor trees.
+    pub fn memory_bytes(&self) -> usize {
+        self.time.len() * 4 + self.energy.len() * 4 + self.arrival_slot.len() + self.trees.len()
+    }
+
+    /// Number of roadmap nodes the search ran on.
+    pub fn n_nodes(&self) -> usize {
+        self.graph.n_nodes
+    }
+}
+
+#[cfg(test)]
+mod tests;
