@@ -121,30 +121,39 @@ fn edge_cost(
     })
 }
 
-/// The state graph. Directed edge `2e` flies edge `e` from `a` to `b`, `2e + 1` from `b` to `a`.
+/// The state graph. A state is a directed edge, numbered by the node it arrives at: the states
+/// arriving at node `v` are `adj_start[v]..adj_start[v + 1]`, in the roadmap's adjacency order,
+/// so a state's slot at its head is `state − adj_start[head]`.
 #[derive(Debug, Clone)]
 pub(crate) struct StateGraph {
     /// Number of roadmap nodes.
     pub n_nodes: usize,
-    /// Node each directed edge arrives at.
+    /// Node each state arrives at.
     pub head: Vec<NodeId>,
-    /// Node each directed edge leaves.
+    /// Node each state leaves.
     pub tail: Vec<NodeId>,
-    /// Slot of each directed edge's undirected edge in `adjacency[head]`.
+    /// Roadmap edge of each state.
+    pub edge_of: Vec<EdgeId>,
+    /// Slot of each state in its head's adjacency list.
     pub slot_at_head: Vec<u8>,
-    /// CSR of the roadmap adjacency: for node v, `adj[adj_start[v]..adj_start[v+1]]` is the list
-    /// of directed edges *arriving* at v (one per incident edge, in the roadmap's slot order).
+    /// First state arriving at each node (CSR, `n_nodes + 1` entries).
     pub adj_start: Vec<u32>,
-    pub arriving: Vec<u32>,
-    /// CSR of transitions from each state.
+    /// CSR of the transitions from each state: target state and objective cost (the hot data),
+    /// then time and energy.
     pub trans_start: Vec<u32>,
-    pub trans: Vec<Transition>,
-    /// CSR of first moves from each node (leaving a source).
+    pub trans_to: Vec<u32>,
+    pub trans_cost: Vec<f32>,
+    pub trans_acc: Vec<[f32; 2]>,
+    /// CSR of the first moves from each node (leaving a source), same layout.
     pub first_start: Vec<u32>,
     pub first: Vec<Transition>,
     /// Added to every leg: braking to `vmin` at the end and accelerating from it at the start.
     pub leg_time: f32,
     pub leg_energy: f32,
+    /// Bucket width of the search queue: a quarter of the mean transition cost.
+    pub bucket_width: f32,
+    /// Largest transition cost.
+    pub max_step: f32,
     /// Number of turns refused by the road width.
     pub refused_turns: usize,
     /// Number of directed edges the wind makes unflyable.
@@ -240,7 +249,7 @@ impl StateGraph {
         };
 
         let mut first_start = Vec::with_capacity(n_nodes + 1);
-        let mut first = Vec::new();
+        let mut first: Vec<Transition> = Vec::new();
         first_start.push(0);
         for (v, adj) in roadmap.adjacency.iter().enumerate() {
             for &(e, _) in adj {
@@ -286,15 +295,50 @@ impl StateGraph {
 
         let leg_time = 2.0 * pen.half_time;
         let leg_energy = pen.accel_energy + pen.brake_energy;
+        let all = trans.iter().chain(first.iter()).map(|t| t.cost);
+        let (sum, count, max_step) = all.fold((0.0f64, 0usize, 0.0f32), |(s, c, m), x| {
+            (s + x as f64, c + 1, m.max(x))
+        });
+        let bucket_width = if count > 0 {
+            (sum / count as f64 / 4.0) as f32
+        } else {
+            1.0
+        };
+        // Renumber the states by head node (the order of `arriving`) for locality.
+        let mut perm = vec![u32::MAX; n_states];
+        for (new, &d) in arriving.iter().enumerate() {
+            perm[d as usize] = new as u32;
+        }
+        let order = &arriving;
+        let m = order.len();
+        let mut new_trans_start = Vec::with_capacity(m + 1);
+        let (mut trans_to, mut trans_cost, mut trans_acc) = (Vec::new(), Vec::new(), Vec::new());
+        new_trans_start.push(0);
+        for &d in order {
+            let d = d as usize;
+            for t in &trans[trans_start[d] as usize..trans_start[d + 1] as usize] {
+                trans_to.push(perm[t.to as usize]);
+                trans_cost.push(t.cost);
+                trans_acc.push([t.time, t.energy]);
+            }
+            new_trans_start.push(trans_to.len() as u32);
+        }
+        for t in &mut first {
+            t.to = perm[t.to as usize];
+        }
         Ok(StateGraph {
+            bucket_width,
+            max_step,
             n_nodes,
-            head,
-            tail,
-            slot_at_head,
+            head: order.iter().map(|&d| head[d as usize]).collect(),
+            tail: order.iter().map(|&d| tail[d as usize]).collect(),
+            edge_of: order.iter().map(|&d| d / 2).collect(),
+            slot_at_head: order.iter().map(|&d| slot_at_head[d as usize]).collect(),
             adj_start,
-            arriving,
-            trans_start,
-            trans,
+            trans_start: new_trans_start,
+            trans_to,
+            trans_cost,
+            trans_acc,
             first_start,
             first,
             leg_time: leg_time as f32,
@@ -309,9 +353,9 @@ impl StateGraph {
         self.head.len()
     }
 
-    /// The directed edges arriving at node `v`, in the roadmap's slot order.
-    pub(crate) fn arriving_at(&self, v: NodeId) -> &[u32] {
-        &self.arriving[self.adj_start[v as usize] as usize..self.adj_start[v as usize + 1] as usize]
+    /// The states arriving at node `v`, in the roadmap's slot order.
+    pub(crate) fn arriving_at(&self, v: NodeId) -> std::ops::Range<u32> {
+        self.adj_start[v as usize]..self.adj_start[v as usize + 1]
     }
 }
 

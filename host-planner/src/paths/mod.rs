@@ -5,6 +5,7 @@
 //! distance or energy, parallel over the sources with rayon, and keeps a compact predecessor tree
 //! per source (one byte per state) for path recovery. See [`graph`] for the cost model.
 
+mod bucket_queue;
 mod dijkstra;
 mod graph;
 mod summary;
@@ -141,7 +142,7 @@ pub fn all_pairs(
             .zip(trees.par_chunks_mut(stride))
             .enumerate()
             .for_each_init(
-                || Scratch::new(ns),
+                || Scratch::new(&graph),
                 |scratch, (i, (((t_row, e_row), s_row), tree))| {
                     let tree = &mut tree[..ns];
                     search(&graph, targets[i], scratch, tree);
@@ -150,8 +151,9 @@ pub fn all_pairs(
                             t_row[j] = 0.0;
                             e_row[j] = 0.0;
                         } else if let Some((slot, d)) = best_arrival(&graph, v, &scratch.cost) {
-                            t_row[j] = scratch.time[d as usize] + graph.leg_time;
-                            e_row[j] = scratch.energy[d as usize] + graph.leg_energy;
+                            let [t, e] = scratch.acc[d as usize];
+                            t_row[j] = t + graph.leg_time;
+                            e_row[j] = e + graph.leg_energy;
                             s_row[j] = slot;
                         }
                     }
@@ -225,11 +227,18 @@ impl TravelTimes {
         let stride = ns.max(1);
         let tree = &self.trees[i * stride..i * stride + ns];
         let slot = self.arrival_slot[i * n + j];
-        let mut d = *self.graph.arriving_at(dst).get(slot as usize)?;
+        let at = |v: NodeId, slot: u8| {
+            let r = self.graph.arriving_at(v);
+            (slot as u32) < r.end - r.start
+        };
+        if !at(dst, slot) {
+            return None;
+        }
+        let mut d = self.graph.arriving_at(dst).start + slot as u32;
         let mut edges = Vec::new();
         let mut nodes = vec![dst];
         for _ in 0..=ns {
-            edges.push(d / 2);
+            edges.push(self.graph.edge_of[d as usize]);
             let tail = self.graph.tail[d as usize];
             nodes.push(tail);
             let p = tree[d as usize];
@@ -238,7 +247,10 @@ impl TravelTimes {
                 nodes.reverse();
                 return (tail == src).then_some(Path { nodes, edges });
             }
-            d = *self.graph.arriving_at(tail).get(p as usize)?;
+            if !at(tail, p) {
+                return None;
+            }
+            d = self.graph.arriving_at(tail).start + p as u32;
         }
         None
     }
