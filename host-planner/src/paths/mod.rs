@@ -106,8 +106,8 @@ pub struct TravelTimes {
     trees: Vec<u8>,
 }
 
-/// Computes the turn-aware travel times between all pairs of `targets` (all roadmap nodes when
-/// the list is empty is *not* implied: pass `timing::targets::all_nodes` for the paper's default).
+/// Computes the turn-aware travel times between all pairs of `targets` (pass
+/// [`crate::timing::targets::all_nodes`] for the paper's default of every roadmap node).
 pub fn all_pairs(
     roadmap: &Roadmap,
     targets: &[NodeId],

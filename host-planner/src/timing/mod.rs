@@ -4,6 +4,7 @@
 pub mod energy;
 pub mod profile;
 pub mod speed_profile;
+pub mod targets;
 pub mod wind;
 
 pub use energy::EnergyModel;

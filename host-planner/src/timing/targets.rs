@@ -1,0 +1,328 @@
+//! Surveillance targets: by default every roadmap node (the paper); otherwise user points
+//! (GeoJSON points or a lon/lat list) snapped to the nearest roadmap node that can be reached in
+//! a straight line through free space, with the snap distance reported. A point inside a
+//! buffered obstacle, or with no reachable node close enough, is infeasible and listed with the
+//! reason.
+
+use geo::{Intersects, Line, Point, Polygon};
+use serde::Serialize;
+
+use crate::roadmap::{NodeId, Roadmap};
+
+/// The paper's default: every roadmap node is a target.
+pub fn all_nodes(roadmap: &Roadmap) -> Vec<NodeId> {
+    (0..roadmap.nodes.len() as NodeId).collect()
+}
+
+/// A user target before snapping.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetPoint {
+    /// Where it came from: the GeoJSON feature id (or `feature N`), or `line N` of a list.
+    pub id: String,
+    /// WGS84 longitude and latitude, degrees.
+    pub lonlat: [f64; 2],
+}
+
+/// Why a target file could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("targets {source_name}: {location}: {problem}")]
+pub struct TargetsError {
+    /// File name.
+    pub source_name: String,
+    /// Feature or line.
+    pub location: String,
+    /// What is wrong.
+    pub problem: String,
+}
+
+fn lonlat_ok(lon: f64, lat: f64) -> Result<[f64; 2], String> {
+    if !(-180.0..=180.0).contains(&lon) || !(-90.0..=90.0).contains(&lat) {
+        return Err(format!("({lon}, {lat}) is not a WGS84 lon/lat"));
+    }
+    Ok([lon, lat])
+}
+
+/// Reads GeoJSON target points: a FeatureCollection, Feature or bare geometry of `Point` /
+/// `MultiPoint`. Any other geometry is an error naming the feature.
+pub fn parse_geojson(text: &str, source_name: &str) -> Result<Vec<TargetPoint>, TargetsError> {
+    use geojson::{GeoJson, GeometryValue};
+    let err = |location: String, problem: String| TargetsError {
+        source_name: source_name.to_string(),
+        location,
+        problem,
+    };
+    let gj: GeoJson = text
+        .parse()
+        .map_err(|e: geojson::Error| err("document".into(), e.to_string()))?;
+    let features: Vec<(String, Option<geojson::Geometry>)> = match gj {
+        GeoJson::FeatureCollection(fc) => fc
+            .features
+            .into_iter()
+            .enumerate()
+            .map(|(i, f)| (feature_name(i, &f.id), f.geometry))
+            .collect(),
+        GeoJson::Feature(f) => vec![(feature_name(0, &f.id), f.geometry)],
+        GeoJson::Geometry(g) => vec![("geometry".to_string(), Some(g))],
+    };
+    let mut out = Vec::new();
+    for (name, geometry) in features {
+        let Some(g) = geometry else {
+            return Err(err(name, "has no geometry".into()));
+        };
+        let positions = match g.value {
+            GeometryValue::Point { coordinates } => vec![coordinates],
+            GeometryValue::MultiPoint { coordinates } => coordinates,
+            other => {
+                return Err(err(
+                    name,
+                    format!("is a {}, expected Point or MultiPoint", other.type_name()),
+                ));
+            }
+        };
+        let multi = positions.len() > 1;
+        for (k, p) in positions.iter().enumerate() {
+            let c = p.as_slice();
+            if c.len() < 2 {
+                return Err(err(
+                    name.clone(),
+                    "position has fewer than 2 coordinates".into(),
+                ));
+            }
+            let lonlat = lonlat_ok(c[0], c[1]).map_err(|e| err(name.clone(), e))?;
+            let id = if multi {
+                format!("{name}[{k}]")
+            } else {
+                name.clone()
+            };
+            out.push(TargetPoint { id, lonlat });
+        }
+    }
+    Ok(out)
+}
+
+fn feature_name(index: usize, id: &Option<geojson::feature::Id>) -> String {
+    match id {
+        Some(geojson::feature::Id::String(s)) => format!("feature {s}"),
+        Some(geojson::feature::Id::Number(n)) => format!("feature {n}"),
+        None => format!("feature {index}"),
+    }
+}
+
+/// Reads a lon/lat list: one `lon,lat` or `lon lat` per line; blank lines and `#` comments are
+/// skipped.
+pub fn parse_lonlat_list(text: &str, source_name: &str) -> Result<Vec<TargetPoint>, TargetsError> {
+    let mut out = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let location = format!("line {}", i + 1);
+        let err = |problem: String| TargetsError {
+            source_name: source_name.to_string(),
+            location: location.clone(),
+            problem,
+        };
+        let parts: Vec<&str> = line
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|s| !s.is_empty())
+            .collect();
+        if parts.len() != 2 {
+            return Err(err(format!("expected `lon,lat`, got `{line}`")));
+        }
+        let num = |s: &str| {
+            s.parse::<f64>()
+                .map_err(|_| err(format!("`{s}` is not a number")))
+        };
+        let lonlat = lonlat_ok(num(parts[0])?, num(parts[1])?).map_err(err)?;
+        out.push(TargetPoint {
+            id: location,
+            lonlat,
+        });
+    }
+    Ok(out)
+}
+
+/// A target snapped to a roadmap node.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SnappedTarget {
+    /// The target's id.
+    pub id: String,
+    /// Its position, local ENU metres.
+    pub enu: [f64; 2],
+    /// The roadmap node it is flown to.
+    pub node: NodeId,
+    /// Distance from the point to that node, m.
+    pub snap_distance: f64,
+}
+
+/// A target that cannot be flown to.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InfeasibleTarget {
+    /// The target's id.
+    pub id: String,
+    /// Its position, local ENU metres.
+    pub enu: [f64; 2],
+    /// Why.
+    pub reason: String,
+}
+
+/// The result of snapping user targets.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct TargetSet {
+    /// Feasible targets, in input order.
+    pub snapped: Vec<SnappedTarget>,
+    /// Infeasible targets, in input order.
+    pub infeasible: Vec<InfeasibleTarget>,
+}
+
+impl TargetSet {
+    /// The roadmap nodes of the feasible targets, in input order, each node once.
+    pub fn nodes(&self) -> Vec<NodeId> {
+        let mut seen = std::collections::BTreeSet::new();
+        self.snapped
+            .iter()
+            .filter(|t| seen.insert(t.node))
+            .map(|t| t.node)
+            .collect()
+    }
+}
+
+/// Snaps targets to the roadmap. `to_enu(lon, lat)` converts to the map's local ENU frame;
+/// `buffered` are the buffered obstacles (ENU). A target inside one is infeasible; otherwise it
+/// goes to the nearest node whose straight connection crosses no buffered obstacle, if that node
+/// is within `max_snap` metres.
+pub fn snap(
+    points: &[TargetPoint],
+    to_enu: impl Fn(f64, f64) -> [f64; 2],
+    roadmap: &Roadmap,
+    buffered: &[Polygon<f64>],
+    max_snap: f64,
+) -> TargetSet {
+    let mut set = TargetSet::default();
+    for t in points {
+        let enu = to_enu(t.lonlat[0], t.lonlat[1]);
+        let p = Point::new(enu[0], enu[1]);
+        if let Some(k) = buffered.iter().position(|poly| poly.intersects(&p)) {
+            set.infeasible.push(InfeasibleTarget {
+                id: t.id.clone(),
+                enu,
+                reason: format!("inside buffered obstacle {k}"),
+            });
+            continue;
+        }
+        let mut by_distance: Vec<(f64, NodeId)> = roadmap
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| ((n.pos[0] - enu[0]).hypot(n.pos[1] - enu[1]), i as NodeId))
+            .filter(|(d, _)| *d <= max_snap)
+            .collect();
+        by_distance.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let clear = |node: NodeId| {
+            let q = roadmap.nodes[node as usize].pos;
+            let line = Line::new((enu[0], enu[1]), (q[0], q[1]));
+            !buffered.iter().any(|poly| poly.intersects(&line))
+        };
+        match by_distance.iter().find(|(_, n)| clear(*n)) {
+            Some(&(snap_distance, node)) => set.snapped.push(SnappedTarget {
+                id: t.id.clone(),
+                enu,
+                node,
+                snap_distance,
+            }),
+            None => set.infeasible.push(InfeasibleTarget {
+                id: t.id.clone(),
+                enu,
+                reason: if by_distance.is_empty() {
+                    format!("no roadmap node within {max_snap} m")
+                } else {
+                    format!("every roadmap node within {max_snap} m is behind a buffered obstacle")
+                },
+            }),
+        }
+    }
+    set
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::roadmap::{Edge, Node};
+    use geo::polygon;
+
+    fn map() -> Roadmap {
+        let nodes = vec![
+            Node {
+                pos: [0.0, 0.0],
+                clearance: 10.0,
+            },
+            Node {
+                pos: [100.0, 0.0],
+                clearance: 10.0,
+            },
+        ];
+        let edges = vec![Edge {
+            a: 0,
+            b: 1,
+            polyline: vec![[0.0, 0.0], [100.0, 0.0]],
+            length: 100.0,
+            clearance: 10.0,
+        }];
+        Roadmap::new(nodes, edges)
+    }
+
+    /// Toy frame for the tests: 1e-3 degree = 100 m.
+    fn enu(lon: f64, lat: f64) -> [f64; 2] {
+        [lon * 1e5, lat * 1e5]
+    }
+
+    #[test]
+    fn points_snap_to_the_nearest_clear_node_or_are_listed_infeasible() {
+        let wall = polygon![(x: 20.0, y: -50.0), (x: 30.0, y: -50.0), (x: 30.0, y: 50.0), (x: 20.0, y: 50.0)];
+        let pts = parse_lonlat_list(
+            "# targets\n0.0001, 0.0001\n0.00025 0.0\n0.00045,0\n0.01,0.01\n",
+            "t.txt",
+        )
+        .unwrap();
+        let set = snap(&pts, enu, &map(), &[wall], 80.0);
+        assert_eq!(set.snapped.len(), 2);
+        assert_eq!(set.snapped[0].node, 0);
+        assert!((set.snapped[0].snap_distance - 200f64.sqrt()).abs() < 1e-9);
+        // (45, 0) is nearer node 0, but the wall is in the way: it goes to node 1.
+        assert_eq!(set.snapped[1].node, 1);
+        assert!((set.snapped[1].snap_distance - 55.0).abs() < 1e-9);
+        assert_eq!(set.infeasible.len(), 2);
+        assert!(
+            set.infeasible[0]
+                .reason
+                .contains("inside buffered obstacle 0")
+        );
+        assert_eq!(set.infeasible[0].id, "line 3");
+        assert!(set.infeasible[1].reason.contains("no roadmap node"));
+        assert_eq!(set.nodes(), vec![0, 1]);
+    }
+
+    #[test]
+    fn geojson_points_and_bad_input_are_named() {
+        let text = r#"{"type":"FeatureCollection","features":[
+            {"type":"Feature","id":"north","properties":{},"geometry":{"type":"Point","coordinates":[24.9,60.2]}},
+            {"type":"Feature","properties":{},"geometry":{"type":"MultiPoint","coordinates":[[24.0,60.0],[24.1,60.1]]}}]}"#;
+        let pts = parse_geojson(text, "t.geojson").unwrap();
+        let ids: Vec<&str> = pts.iter().map(|p| p.id.as_str()).collect();
+        assert_eq!(ids, ["feature north", "feature 1[0]", "feature 1[1]"]);
+        let bad = r#"{"type":"FeatureCollection","features":[
+            {"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[0,0],[1,1]]}}]}"#;
+        let e = parse_geojson(bad, "t.geojson").unwrap_err();
+        assert_eq!(e.location, "feature 0");
+        assert!(e.problem.contains("LineString"));
+        let e = parse_lonlat_list("1,2\n500,1\n", "l.txt").unwrap_err();
+        assert_eq!(e.location, "line 2");
+        assert!(
+            parse_lonlat_list("1,x", "l.txt")
+                .unwrap_err()
+                .problem
+                .contains("`x`")
+        );
+    }
+}
