@@ -5,3 +5,25 @@
 #![cfg_attr(not(test), no_std)]
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
+#![deny(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+#[macro_use]
+mod fmt;
+
+pub mod autopilot;
+pub mod config;
+pub mod geometry;
+pub mod mission;
+pub mod reference;
+pub mod tracker;
+pub mod vec3;
+
+pub use autopilot::{
+    Alarms, Autopilot, Command, FlightState, MarginLevel, NeighbourReport, StepInput, StepOutput,
+};
+pub use mission::{DecodeError, EncodeError, Mission};
