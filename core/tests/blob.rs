@@ -117,10 +117,12 @@ fn decode_raw(m: &Mission) -> Result<Mission, DecodeError> {
     r
 }
 
+type Mutation = Box<dyn Fn(&mut Mission)>;
+
 #[test]
 fn out_of_range_values_are_rejected() {
     let base = common::rich_mission();
-    let cases: Vec<(Box<dyn Fn(&mut Mission)>, DecodeError)> = vec![
+    let cases: Vec<(Mutation, DecodeError)> = vec![
         (
             Box::new(|m| m.route[2].pos[0] = f32::NAN),
             invalid(Section::Route, 2, "pos.x", Problem::NotFinite),

@@ -66,12 +66,12 @@ fn zero_steady_state_error_for_constant_reference() {
             v.step(&u);
         }
         for k in 0..3 {
+            let (x, want, vel) = (v.x[k], target[k], v.v[k]);
             assert!(
-                (v.x[k] - target[k]).abs() < 1e-4,
+                (x - want).abs() < 1e-4 && vel.abs() < 1e-4,
                 "ff={ff} axis {k}: {:?}",
                 v.x
             );
-            assert!(v.v[k].abs() < 1e-4);
         }
     }
 }
@@ -113,7 +113,7 @@ fn square_max_cross_track(
         if t > t_end {
             break;
         }
-        let rp = r.at(&route, t);
+        let rp = r.at(route, t);
         let u = tr.command(&rp.pos, &rp.vel, &v.x, &v.v);
         v.step(&u);
         let xte = route
