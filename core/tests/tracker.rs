@@ -65,8 +65,8 @@ fn zero_steady_state_error_for_constant_reference() {
             let u = tr.command(&target, &[0.0; 3], &v.x, &v.v);
             v.step(&u);
         }
-        for k in 0..3 {
-            let (x, want, vel) = (v.x[k], target[k], v.v[k]);
+        for (k, want) in target.iter().enumerate() {
+            let (x, vel) = (v.x[k], v.v[k]);
             assert!(
                 (x - want).abs() < 1e-4 && vel.abs() < 1e-4,
                 "ff={ff} axis {k}: {:?}",
