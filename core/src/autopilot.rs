@@ -4,8 +4,13 @@
 //! reports, the blob bytes) and plain outputs ([`StepOutput`]: velocity setpoint, reference,
 //! state, alarms). The same code runs in the firmware, the simulator and unit tests.
 
-use crate::mission::{self, DecodeError, Mission};
+use crate::events::{Event, EventKind, EventLog};
+use crate::margin::MarginMonitor;
+use crate::mission::{self, DecodeError, FailsafeAction, LaunchDirection, Mission, Waypoint};
 use crate::reference::{Phase, RefPoint, Reference};
+use crate::replan;
+use crate::route::RoutePlanner;
+use crate::separation;
 use crate::tracker::Tracker;
 use crate::vec3;
 
@@ -145,9 +150,25 @@ pub struct StepOutput {
     pub cross_track: f32,
     /// Index of the current leg (0 before the route).
     pub leg: u16,
+    /// Corridor usage of the margin monitor (≥ 1 = breach).
+    pub usage: f32,
+    /// Closest predicted approach to a neighbour within the horizon, m (∞ if none).
+    pub predicted_separation: f32,
 }
 
-/// The onboard autopilot: owns the decoded mission and all core state.
+/// Why the vehicle flies at the fallback layer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FallbackCause {
+    Conflict,
+    Breach,
+}
+
+/// Vertical climb/descent rate used for layer changes, m/s.
+pub const LAYER_RATE: f32 = 2.0;
+/// Distance to the final waypoint within which a route counts as completed, m (at least).
+pub const ARRIVAL_RADIUS: f32 = 2.0;
+
+/// The onboard autopilot: owns the decoded mission and all core state (fixed size).
 #[derive(Clone, Debug)]
 pub struct Autopilot {
     mission: Mission,
@@ -155,36 +176,102 @@ pub struct Autopilot {
     reject: Option<DecodeError>,
     reference: Reference,
     tracker: Tracker,
+    margin: MarginMonitor,
+    planner: RoutePlanner,
+    events: EventLog,
+    /// Route time = mission time − offset (grows by the length of each hold).
+    time_offset: f32,
+    /// While holding: the hold point and the mission time the hold began.
+    hold: Option<([f32; 3], f32)>,
+    fallback: Option<FallbackCause>,
+    /// Mission time since which no conflict has been predicted (while in conflict fallback).
+    clear_since: Option<f32>,
+    /// Commanded altitude (slews between layers at [`LAYER_RATE`]); NaN until first used.
+    z_cmd: f32,
+    breach_handled: bool,
+    link_lost: bool,
+    last_fix: Option<(f32, [f32; 3], [f32; 3])>,
+    last_t: f32,
+    lost: u16,
 }
-
-/// Distance to the final waypoint within which the route counts as completed, m (at least).
-const ARRIVAL_RADIUS: f32 = 2.0;
 
 impl Autopilot {
     /// An autopilot for an already decoded and validated mission, in [`FlightState::PreFlight`].
+    /// A mission whose launch direction is [`LaunchDirection::Reversed`] is reversed here.
     pub fn new(mission: Mission) -> Self {
-        let tracker = Tracker::new(&mission.profile, true);
-        Self {
+        let mut a = Self {
+            tracker: Tracker::new(&mission.profile, true),
             mission,
             state: FlightState::PreFlight,
             reject: None,
             reference: Reference::new(),
-            tracker,
-        }
+            margin: MarginMonitor::new(),
+            planner: RoutePlanner::new(),
+            events: EventLog::new(),
+            time_offset: 0.0,
+            hold: None,
+            fallback: None,
+            clear_since: None,
+            z_cmd: f32::NAN,
+            breach_handled: false,
+            link_lost: false,
+            last_fix: None,
+            last_t: f32::NEG_INFINITY,
+            lost: 0,
+        };
+        a.reset();
+        a
     }
 
     /// Pre-flight check of the blob: decode and validate it. A rejected blob gives an autopilot
     /// in [`FlightState::Rejected`] that commands zero velocity and reports why
     /// ([`Self::rejection`]).
     pub fn from_blob(blob: &[u8]) -> Self {
-        match mission::decode(blob) {
-            Ok(m) => Self::new(m),
-            Err(e) => {
-                let mut a = Self::new(Mission::default());
-                a.state = FlightState::Rejected;
-                a.reject = Some(e);
-                a
+        let mut a = Self::new(Mission::default());
+        a.reload(blob);
+        a
+    }
+
+    /// Pre-flight check of a new blob into this autopilot, in place (no second mission on the
+    /// stack): on success the state is [`FlightState::PreFlight`], else [`FlightState::Rejected`].
+    pub fn reload(&mut self, blob: &[u8]) {
+        match mission::decode_into(blob, &mut self.mission) {
+            Ok(()) => {
+                self.tracker = Tracker::new(&self.mission.profile, true);
+                self.reset();
             }
+            Err(e) => {
+                self.mission.route.clear();
+                self.state = FlightState::Rejected;
+                self.reject = Some(e);
+                self.events.push(
+                    0.0,
+                    EventKind::State {
+                        from: FlightState::PreFlight,
+                        to: FlightState::Rejected,
+                    },
+                );
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.state = FlightState::PreFlight;
+        self.reject = None;
+        self.reference = Reference::new();
+        self.margin = MarginMonitor::new();
+        self.planner.build(&self.mission.roadmap);
+        self.time_offset = 0.0;
+        self.hold = None;
+        self.fallback = None;
+        self.clear_since = None;
+        self.z_cmd = f32::NAN;
+        self.breach_handled = false;
+        self.link_lost = false;
+        self.last_fix = None;
+        self.lost = 0;
+        if self.mission.launch == LaunchDirection::Reversed {
+            replan::reverse(&mut self.mission.route);
         }
     }
 
@@ -198,49 +285,141 @@ impl Autopilot {
         self.reject
     }
 
-    /// The mission being flown.
+    /// The mission being flown (its route is the active one: reversed, contingency or return).
     pub fn mission(&self) -> &Mission {
         &self.mission
     }
 
+    /// The event log (latest [`crate::config::MAX_EVENTS`] events).
+    pub fn events(&self) -> impl Iterator<Item = &Event> {
+        self.events.iter()
+    }
+
+    /// Removes and returns the oldest logged event (for the firmware's STATUSTEXT).
+    pub fn pop_event(&mut self) -> Option<Event> {
+        self.events.pop()
+    }
+
+    /// Bitmask of vehicles reported lost.
+    pub fn lost_vehicles(&self) -> u16 {
+        self.lost
+    }
+
+    /// The route planner (statistics of the last return-to-base search).
+    pub fn route_planner(&self) -> &RoutePlanner {
+        &self.planner
+    }
+
+    fn set_state(&mut self, t: f32, to: FlightState) {
+        if self.state != to {
+            let from = self.state;
+            self.state = to;
+            self.events.push(t, EventKind::State { from, to });
+            info!("state change");
+        }
+    }
+
+    fn layer_altitude(&self, index: u8) -> Option<f32> {
+        self.mission.layers.layers.get(usize::from(index)).copied()
+    }
+
     /// One control period.
     pub fn step(&mut self, input: &StepInput<'_>) -> StepOutput {
+        let t = input.t;
         let mut alarms = Alarms::default();
-        if self.state == FlightState::Rejected {
-            alarms.blob_rejected = true;
-            return StepOutput {
-                velocity_setpoint: [0.0; 3],
-                reference: input.position,
-                reference_velocity: [0.0; 3],
-                state: self.state,
-                alarms,
-                cross_track: 0.0,
-                leg: 0,
-            };
+        if self.state == FlightState::Rejected || !t.is_finite() {
+            alarms.blob_rejected = self.state == FlightState::Rejected;
+            return self.idle_output(input, alarms);
         }
-        let r: RefPoint = self.reference.at(&self.mission.route, input.t);
+        self.last_t = t;
+
+        // 1. Position estimate and link monitor (dead-reckon through short gaps).
+        let (pos, vel) = self.estimate(input);
+        alarms.lost_link = self.link_lost;
+
+        // 2. Commands.
+        if let Some(c) = input.command {
+            self.command(c, input, &pos, &vel, &mut alarms);
+        }
+
+        // 3. Link-loss failsafe.
+        if self.link_lost && self.is_flying_route() {
+            let action = self.mission.failsafe.on_lost_link;
+            self.failsafe(action, t, &pos, FallbackCause::Breach);
+        }
+
+        // 4. Reference.
+        let mut r = self.reference_point(t);
         if self.state == FlightState::PreFlight && r.phase != Phase::Before {
-            self.state = FlightState::Follow;
+            self.set_state(t, FlightState::Follow);
         }
-        let leg = match r.phase {
-            Phase::OnLeg(i) => i,
-            Phase::Before => 0,
-            Phase::After => {
-                u16::try_from(self.mission.route.len().saturating_sub(2)).unwrap_or(u16::MAX)
-            }
+        let leg = self.leg_index(r.phase);
+
+        // 5. Margin monitor on the active leg.
+        let (cross_track, half_width) = self.leg_geometry(usize::from(leg), &pos);
+        let before = self.margin.level();
+        let reading = self.margin.update(
+            cross_track,
+            self.mission.budget.e_pos,
+            half_width,
+            &self.mission.failsafe,
+        );
+        if reading.level != before && self.state != FlightState::PreFlight {
+            self.events.push(
+                t,
+                EventKind::Margin {
+                    level: reading.level,
+                    usage: reading.usage,
+                },
+            );
+        }
+        if self.state == FlightState::PreFlight {
+            self.margin = MarginMonitor::new();
+        }
+        alarms.margin = if self.state == FlightState::PreFlight {
+            MarginLevel::Normal
+        } else {
+            reading.level
         };
-        let cross_track = self.cross_track(usize::from(leg), &input.position);
-        if self.state == FlightState::Follow && r.phase == Phase::After {
+        if alarms.margin == MarginLevel::Breach && !self.breach_handled && self.is_flying_route() {
+            self.breach_handled = true;
+            let action = self.mission.failsafe.on_breach;
+            self.failsafe(action, t, &pos, FallbackCause::Breach);
+            r = self.reference_point(t);
+        }
+
+        // 6. Separation: predicted at the nominal altitude of the route.
+        let nominal = [pos[0], pos[1], r.pos[2]];
+        let approach = separation::predict(
+            &self.mission,
+            input.neighbours,
+            self.lost,
+            &nominal,
+            &vel,
+            t,
+        );
+        let predicted_separation = approach.map_or(f32::INFINITY, |a| a.distance);
+        let conflict = predicted_separation < self.mission.failsafe.separation;
+        alarms.conflict = conflict;
+        self.separation_logic(t, conflict, approach);
+
+        // 7. Altitude layer and completion.
+        let r = self.apply_altitude(r, t);
+        if matches!(
+            self.state,
+            FlightState::Follow | FlightState::Fallback | FlightState::Return
+        ) && r.phase == Phase::After
+        {
             let radius = ARRIVAL_RADIUS.max(self.mission.budget.e_pos);
-            if vec3::dist(&input.position, &r.pos) <= radius {
-                self.state = FlightState::Done;
+            if vec3::dist(&pos, &r.pos) <= radius {
+                self.set_state(t, FlightState::Done);
             }
         }
+
+        // 8. Tracker.
         let velocity_setpoint = match self.state {
             FlightState::PreFlight | FlightState::Rejected => [0.0; 3],
-            _ => self
-                .tracker
-                .command(&r.pos, &r.vel, &input.position, &input.velocity),
+            _ => self.tracker.command(&r.pos, &r.vel, &pos, &vel),
         };
         StepOutput {
             velocity_setpoint,
@@ -250,16 +429,382 @@ impl Autopilot {
             alarms,
             cross_track,
             leg,
+            usage: reading.usage,
+            predicted_separation,
         }
     }
 
-    /// Distance of `x` from the centreline of leg `i` (the segment, clamped at its ends).
-    fn cross_track(&self, i: usize, x: &[f32; 3]) -> f32 {
+    fn idle_output(&self, input: &StepInput<'_>, alarms: Alarms) -> StepOutput {
+        StepOutput {
+            velocity_setpoint: [0.0; 3],
+            reference: input.position,
+            reference_velocity: [0.0; 3],
+            state: self.state,
+            alarms,
+            cross_track: 0.0,
+            leg: 0,
+            usage: 0.0,
+            predicted_separation: f32::INFINITY,
+        }
+    }
+
+    /// Whether the vehicle is on its route (where failsafes apply) rather than already in one.
+    fn is_flying_route(&self) -> bool {
+        matches!(self.state, FlightState::Follow | FlightState::Fallback)
+    }
+
+    fn estimate(&mut self, input: &StepInput<'_>) -> ([f32; 3], [f32; 3]) {
+        let t = input.t;
+        let valid = input
+            .position
+            .iter()
+            .chain(input.velocity.iter())
+            .all(|x| x.is_finite());
+        if input.fresh && valid {
+            if self.link_lost {
+                self.link_lost = false;
+                self.events.push(t, EventKind::LinkRestored);
+            }
+            self.last_fix = Some((t, input.position, input.velocity));
+            return (input.position, input.velocity);
+        }
+        let Some((t0, p0, v0)) = self.last_fix else {
+            // Never had a fix: the link is lost from the start once the timeout passes.
+            if !self.link_lost && self.state != FlightState::PreFlight {
+                self.link_lost = true;
+                self.events.push(t, EventKind::LinkLost);
+            }
+            return (input.position, [0.0; 3]);
+        };
+        if !self.link_lost && t - t0 > self.mission.failsafe.lost_link_timeout {
+            self.link_lost = true;
+            self.events.push(t, EventKind::LinkLost);
+            warn!("link lost");
+        }
+        (vec3::add(&p0, &vec3::scale(&v0, t - t0)), v0)
+    }
+
+    fn command(
+        &mut self,
+        c: Command,
+        input: &StepInput<'_>,
+        pos: &[f32; 3],
+        _vel: &[f32; 3],
+        alarms: &mut Alarms,
+    ) {
+        let t = input.t;
+        let ok = match c {
+            Command::ReverseLaunch => {
+                if self.state == FlightState::PreFlight {
+                    replan::reverse(&mut self.mission.route);
+                    self.reference = Reference::new();
+                    self.events.push(t, EventKind::LaunchReversed);
+                    true
+                } else {
+                    false
+                }
+            }
+            Command::VehicleLost(k) => self.contingency(k, input, pos),
+            Command::Hold => {
+                if self.is_flying_route() {
+                    self.failsafe(
+                        FailsafeAction::HoldOnCentreline,
+                        t,
+                        pos,
+                        FallbackCause::Breach,
+                    );
+                    true
+                } else {
+                    false
+                }
+            }
+            Command::Resume => {
+                if let (FlightState::Hold, Some((_, since))) = (self.state, self.hold) {
+                    self.time_offset += t - since;
+                    self.hold = None;
+                    self.breach_handled = false;
+                    self.set_state(t, FlightState::Follow);
+                    true
+                } else {
+                    false
+                }
+            }
+            Command::ReturnToBase => {
+                if matches!(
+                    self.state,
+                    FlightState::Follow | FlightState::Fallback | FlightState::Hold
+                ) {
+                    self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+                    true
+                } else {
+                    false
+                }
+            }
+        };
+        if !ok {
+            alarms.command_failed = true;
+            self.events.push(t, EventKind::CommandRejected);
+        }
+    }
+
+    fn contingency(&mut self, k: u8, input: &StepInput<'_>, pos: &[f32; 3]) -> bool {
+        let t = input.t;
+        if k >= 16 || k == self.mission.vehicle_id {
+            return false;
+        }
+        self.lost |= 1u16 << k;
+        if !matches!(
+            self.state,
+            FlightState::PreFlight
+                | FlightState::Follow
+                | FlightState::Fallback
+                | FlightState::Hold
+        ) {
+            return false;
+        }
+        let index = self.mission.contingencies;
+        let covered = index.covered & (1u16 << k) != 0;
+        if !covered {
+            self.events
+                .push(t, EventKind::ContingencyMissing { lost: k });
+            return false;
+        }
+        // Keep what the fallback needs before the route buffer is overwritten.
+        let phase = self.reference_point(t).phase;
+        let leg = self.leg_index(phase);
+        let (_, hw) = self.leg_geometry(usize::from(leg), pos);
+        let speed = replan::cruise_speed(&self.mission);
+        let loaded = mission::contingency_at(input.blob, &index, k, &mut self.mission.route);
+        let ok = matches!(loaded, Ok(true))
+            && replan::retime_contingency(&mut self.mission.route, pos, t, speed, hw).is_ok();
+        if !ok {
+            // The route buffer may be partly overwritten: the only safe route left is home.
+            self.events
+                .push(t, EventKind::ContingencyMissing { lost: k });
+            self.mission.route.clear();
+            self.return_home(t, pos, None);
+            return false;
+        }
+        let n = u16::try_from(self.mission.route.len()).unwrap_or(u16::MAX);
+        self.events.push(
+            t,
+            EventKind::Contingency {
+                lost: k,
+                waypoints: n,
+            },
+        );
+        self.reference = Reference::new();
+        self.time_offset = 0.0;
+        self.hold = None;
+        if self.state != FlightState::PreFlight {
+            self.set_state(t, FlightState::Follow);
+        }
+        true
+    }
+
+    /// Carries out a failsafe action.
+    fn failsafe(&mut self, action: FailsafeAction, t: f32, pos: &[f32; 3], cause: FallbackCause) {
+        match action {
+            FailsafeAction::HoldOnCentreline => {
+                if self.state == FlightState::Hold {
+                    return;
+                }
+                let r = self.reference_point(t);
+                let leg = usize::from(self.leg_index(r.phase));
+                let route = &self.mission.route;
+                let point = match (route.get(leg), route.get(leg + 1)) {
+                    (Some(a), Some(b)) => crate::geometry::closest_on_segment(pos, &a.pos, &b.pos),
+                    _ => r.pos,
+                };
+                self.hold = Some((point, t));
+                self.set_state(t, FlightState::Hold);
+            }
+            FailsafeAction::ClimbToFallback => {
+                self.fallback = Some(cause);
+                self.clear_since = None;
+                self.set_state(t, FlightState::Fallback);
+            }
+            FailsafeAction::ReturnToBase => {
+                let r = self.reference_point(t);
+                let leg = usize::from(self.leg_index(r.phase));
+                self.return_home(t, pos, Some(leg));
+            }
+        }
+    }
+
+    /// Plans and enters the return to base; holds where it is if no route exists.
+    fn return_home(&mut self, t: f32, pos: &[f32; 3], leg: Option<usize>) {
         let route = &self.mission.route;
+        let (ahead, hw, heading) = match leg.and_then(|i| Some((route.get(i)?, route.get(i + 1)?)))
+        {
+            Some((a, b)) => (*b, a.half_width, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]),
+            None => (
+                Waypoint {
+                    pos: *pos,
+                    t,
+                    speed: 0.0,
+                    half_width: self.mission.budget.et1,
+                },
+                self.mission.budget.et1,
+                [0.0; 2],
+            ),
+        };
+        let z = if self.z_cmd.is_finite() {
+            self.z_cmd
+        } else {
+            pos[2]
+        };
+        let z = z.clamp(self.mission.profile.alt_min, self.mission.profile.alt_max);
+        // Work on a copy of the route header so a failure can fall back to holding.
+        let saved_first = self.mission.route.first().copied();
+        match replan::return_to_base(
+            &mut self.mission,
+            &mut self.planner,
+            pos,
+            &ahead,
+            hw,
+            heading,
+            z,
+            t,
+        ) {
+            Ok((nodes, length)) => {
+                self.events
+                    .push(t, EventKind::ReturnPlanned { nodes, length });
+                self.reference = Reference::new();
+                self.time_offset = 0.0;
+                self.hold = None;
+                self.fallback = None;
+                self.set_state(t, FlightState::Return);
+            }
+            Err(_) => {
+                self.events.push(t, EventKind::ReturnFailed);
+                // return_to_base only rewrites the route after a path was found, so on error the
+                // route is intact, unless the path did not fit; then hold where we are.
+                if self.mission.route.len() < 2 {
+                    self.mission.route.clear();
+                    let w = Waypoint {
+                        pos: [pos[0], pos[1], z],
+                        t,
+                        speed: 0.0,
+                        half_width: saved_first.map_or(self.mission.budget.et1, |w| w.half_width),
+                    };
+                    let _ = self.mission.route.push(w);
+                    let _ = self.mission.route.push(Waypoint { t: t + 1.0, ..w });
+                }
+                self.hold = Some(([pos[0], pos[1], z], t));
+                self.set_state(t, FlightState::Hold);
+            }
+        }
+    }
+
+    fn separation_logic(&mut self, t: f32, conflict: bool, approach: Option<separation::Approach>) {
+        match (self.state, self.fallback) {
+            (FlightState::Follow, _) if conflict => {
+                if let Some(a) = approach {
+                    self.events.push(
+                        t,
+                        EventKind::ConflictPredicted {
+                            vehicle: a.vehicle,
+                            distance: a.distance,
+                        },
+                    );
+                }
+                self.fallback = Some(FallbackCause::Conflict);
+                self.clear_since = None;
+                self.set_state(t, FlightState::Fallback);
+            }
+            (FlightState::Fallback, Some(FallbackCause::Conflict)) => {
+                if conflict {
+                    self.clear_since = None;
+                } else {
+                    let since = *self.clear_since.get_or_insert(t);
+                    if t - since >= self.mission.failsafe.clear_time {
+                        self.events.push(t, EventKind::ConflictCleared);
+                        self.fallback = None;
+                        self.clear_since = None;
+                        self.set_state(t, FlightState::Follow);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// The reference at mission time `t`, honouring holds and the hold time offset.
+    fn reference_point(&mut self, t: f32) -> RefPoint {
+        if let (FlightState::Hold, Some((p, _))) = (self.state, self.hold) {
+            let phase = self
+                .reference
+                .at(&self.mission.route, self.hold_route_time())
+                .phase;
+            return RefPoint {
+                pos: p,
+                vel: [0.0; 3],
+                phase: if phase == Phase::After {
+                    Phase::OnLeg(self.leg_index(phase))
+                } else {
+                    phase
+                },
+            };
+        }
+        self.reference.at(&self.mission.route, t - self.time_offset)
+    }
+
+    fn hold_route_time(&self) -> f32 {
+        self.hold.map_or(0.0, |(_, since)| since - self.time_offset)
+    }
+
+    /// Replaces the reference altitude by the commanded layer, slewing at [`LAYER_RATE`].
+    fn apply_altitude(&mut self, mut r: RefPoint, _t: f32) -> RefPoint {
+        let target = match self.state {
+            FlightState::Fallback => self
+                .layer_altitude(self.mission.layers.fallback)
+                .unwrap_or(r.pos[2]),
+            _ => r.pos[2],
+        };
+        if !self.z_cmd.is_finite() {
+            self.z_cmd = r.pos[2];
+        }
+        let dz_max = LAYER_RATE * self.mission.profile.period;
+        let dz = target - self.z_cmd;
+        let before = self.z_cmd;
+        if dz.abs() <= dz_max && self.state != FlightState::Fallback {
+            // On the route's own altitude profile: pass it through with its velocity.
+            self.z_cmd = target;
+        } else {
+            self.z_cmd += dz.clamp(-dz_max, dz_max);
+            r.vel[2] = (self.z_cmd - before) / self.mission.profile.period;
+        }
+        if (self.z_cmd - target).abs() < 1e-3 && (before - target).abs() >= 1e-3 {
+            self.events
+                .push(self.last_t, EventKind::Layer { altitude: target });
+        }
+        r.pos[2] = self.z_cmd;
+        r
+    }
+
+    fn leg_index(&self, phase: Phase) -> u16 {
+        match phase {
+            Phase::OnLeg(i) => i,
+            Phase::Before => 0,
+            Phase::After => {
+                u16::try_from(self.mission.route.len().saturating_sub(2)).unwrap_or(u16::MAX)
+            }
+        }
+    }
+
+    /// Horizontal distance of `x` from the centreline of leg `i`, and the leg's half-width.
+    /// Cross-track is measured horizontally: a layer change is not a corridor excursion.
+    fn leg_geometry(&self, i: usize, x: &[f32; 3]) -> (f32, f32) {
+        let route = &self.mission.route;
+        let flat = |p: &[f32; 3]| [p[0], p[1], 0.0];
         match (route.get(i), route.get(i + 1)) {
-            (Some(a), Some(b)) => crate::geometry::segment_distance(x, &a.pos, &b.pos),
-            (Some(a), None) => vec3::dist(x, &a.pos),
-            _ => 0.0,
+            (Some(a), Some(b)) => (
+                crate::geometry::segment_distance(&flat(x), &flat(&a.pos), &flat(&b.pos)),
+                a.half_width,
+            ),
+            (Some(a), None) => (vec3::dist(&flat(x), &flat(&a.pos)), a.half_width),
+            _ => (0.0, f32::INFINITY),
         }
     }
 }

@@ -17,9 +17,14 @@ mod fmt;
 
 pub mod autopilot;
 pub mod config;
+pub mod events;
 pub mod geometry;
+pub mod margin;
 pub mod mission;
 pub mod reference;
+pub mod replan;
+pub mod route;
+pub mod separation;
 pub mod tracker;
 pub mod vec3;
 

@@ -4,7 +4,7 @@ use heapless::Vec;
 use serde::{Serialize, de::DeserializeOwned};
 
 use super::error::{DecodeError, EncodeError, Problem, Section, ValidationError};
-use super::types::{Contingency, Mission, Waypoint};
+use super::types::{Contingency, ContingencyIndex, Mission, Waypoint};
 use super::validate;
 use crate::config::{MAX_BLOB_BYTES, MAX_CONTINGENCIES, MAX_WAYPOINTS};
 
@@ -300,11 +300,22 @@ pub fn contingency(
     lost: u8,
     out: &mut Vec<Waypoint, MAX_WAYPOINTS>,
 ) -> Result<bool, DecodeError> {
+    contingency_at(blob, &m.contingencies, lost, out)
+}
+
+/// As [`contingency`], given only the mission's contingency index (so `out` may be the
+/// mission's own route buffer).
+pub fn contingency_at(
+    blob: &[u8],
+    index: &ContingencyIndex,
+    lost: u8,
+    out: &mut Vec<Waypoint, MAX_WAYPOINTS>,
+) -> Result<bool, DecodeError> {
     let s = Section::Contingencies;
-    if lost >= 16 || m.contingencies.covered & (1u16 << lost) == 0 {
+    if lost >= 16 || index.covered & (1u16 << lost) == 0 {
         return Ok(false);
     }
-    let start = usize::try_from(m.contingencies.offset).unwrap_or(usize::MAX);
+    let start = usize::try_from(index.offset).unwrap_or(usize::MAX);
     let buf = blob.get(start..).ok_or(DecodeError::Malformed(s))?;
     let mut r = Reader { buf, pos: 0 };
     let count = r.count(s, MAX_CONTINGENCIES)?;

@@ -27,7 +27,8 @@ mod types;
 pub mod validate;
 
 pub use codec::{
-    HEADER_LEN, MAGIC, VERSION, contingency, decode, encode, encode_with_contingencies,
+    HEADER_LEN, MAGIC, VERSION, contingency, contingency_at, decode, decode_into, encode,
+    encode_with_contingencies,
 };
 pub use error::{DecodeError, EncodeError, Problem, Section, ValidationError};
 pub use types::{

@@ -1,0 +1,121 @@
+//! The event log: every state change and failsafe decision, in a fixed ring buffer.
+
+use heapless::Deque;
+
+use crate::autopilot::{FlightState, MarginLevel};
+use crate::config::MAX_EVENTS;
+
+/// What happened.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum EventKind {
+    /// The state machine changed state.
+    State {
+        /// Previous state.
+        from: FlightState,
+        /// New state.
+        to: FlightState,
+    },
+    /// The margin alarm level changed.
+    Margin {
+        /// New level.
+        level: MarginLevel,
+        /// Corridor usage at the change.
+        usage: f32,
+    },
+    /// A neighbour is predicted closer than the separation distance.
+    ConflictPredicted {
+        /// Neighbour id.
+        vehicle: u8,
+        /// Predicted minimum distance, m.
+        distance: f32,
+    },
+    /// The predicted conflict has stayed clear for the configured time.
+    ConflictCleared,
+    /// The commanded altitude layer changed.
+    Layer {
+        /// New target altitude, m.
+        altitude: f32,
+    },
+    /// The launch direction was reversed.
+    LaunchReversed,
+    /// Switched to the contingency schedule for the loss of a vehicle.
+    Contingency {
+        /// Lost vehicle id.
+        lost: u8,
+        /// Waypoints of the new route.
+        waypoints: u16,
+    },
+    /// A contingency was asked for but the blob has none for that vehicle (or it is unreadable).
+    ContingencyMissing {
+        /// Lost vehicle id.
+        lost: u8,
+    },
+    /// No position update for longer than the lost-link timeout.
+    LinkLost,
+    /// Position updates resumed.
+    LinkRestored,
+    /// A return-to-base route was planned on the roadmap.
+    ReturnPlanned {
+        /// Roadmap nodes on the path.
+        nodes: u16,
+        /// Path length, m.
+        length: f32,
+    },
+    /// No return-to-base route could be planned; holding instead.
+    ReturnFailed,
+    /// A command was refused in the current state.
+    CommandRejected,
+}
+
+/// One logged event.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Event {
+    /// Mission time, s.
+    pub t: f32,
+    /// What happened.
+    pub kind: EventKind,
+}
+
+/// Ring buffer of the latest [`MAX_EVENTS`] events; the oldest is dropped when full.
+#[derive(Clone, Debug, Default)]
+pub struct EventLog {
+    ring: Deque<Event, MAX_EVENTS>,
+    total: u32,
+}
+
+impl EventLog {
+    /// An empty log.
+    pub const fn new() -> Self {
+        Self {
+            ring: Deque::new(),
+            total: 0,
+        }
+    }
+
+    /// Appends an event, dropping the oldest if full.
+    pub fn push(&mut self, t: f32, kind: EventKind) {
+        if self.ring.is_full() {
+            let _ = self.ring.pop_front();
+        }
+        let _ = self.ring.push_back(Event { t, kind });
+        self.total = self.total.wrapping_add(1);
+    }
+
+    /// Removes and returns the oldest event.
+    pub fn pop(&mut self) -> Option<Event> {
+        self.ring.pop_front()
+    }
+
+    /// Events currently held, oldest first.
+    pub fn iter(&self) -> impl Iterator<Item = &Event> {
+        self.ring.iter()
+    }
+
+    /// Events ever logged (including dropped ones).
+    pub fn total(&self) -> u32 {
+        self.total
+    }
+}

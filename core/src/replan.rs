@@ -1,0 +1,225 @@
+//! Onboard route rewrites: launch reversal, contingency re-timing and the return-to-base route.
+//! Each works in place on the fixed-capacity route so no second route buffer is needed.
+
+use heapless::Vec;
+
+use crate::config::{MAX_NODES, MAX_WAYPOINTS};
+use crate::mission::{Mission, Waypoint};
+use crate::route::{RouteError, RoutePlanner};
+use crate::vec3;
+
+/// A route in the core's fixed capacity.
+pub type Route = Vec<Waypoint, MAX_WAYPOINTS>;
+
+/// Positions closer than this are one point (m).
+const SAME_POINT: f32 = 0.5;
+
+/// Reverses a timed route in place: the circuit flown backwards over the same time span.
+/// Waypoint `j` of the result is waypoint `n−1−j` of the input at time `t₀ + t_end − t`, and the
+/// leg starting there keeps the half-width of the same leg of the input.
+pub fn reverse(route: &mut Route) {
+    let (Some(t0), Some(t_end)) = (route.first().map(|w| w.t), route.last().map(|w| w.t)) else {
+        return;
+    };
+    route.reverse();
+    for w in route.iter_mut() {
+        w.t = t0 + (t_end - w.t);
+    }
+    let n = route.len();
+    for j in 0..n.saturating_sub(1) {
+        if let Some(next) = route.get(j + 1).map(|w| w.half_width)
+            && let Some(w) = route.get_mut(j)
+        {
+            w.half_width = next;
+        }
+    }
+}
+
+/// The cruise speed for onboard-planned legs: 70 % of vmax, at least vmin.
+pub fn cruise_speed(m: &Mission) -> f32 {
+    (0.7 * m.profile.vmax).clamp(m.profile.vmin, m.profile.vmax)
+}
+
+/// Re-times a contingency route (relative times) from now: the vehicle at `pos` flies straight
+/// to the contingency's waypoint nearest to it, then follows the schedule from there, all times
+/// shifted so that it arrives at that waypoint at `t + d/v` (cruise speed). A closed circuit
+/// (first and last waypoint within 0.5 m) is rotated so that no part of it is skipped; an open
+/// one is flown from the nearest waypoint on. `transit_half_width` is the corridor assumed for
+/// the straight transit leg.
+pub fn retime_contingency(
+    route: &mut Route,
+    pos: &[f32; 3],
+    t: f32,
+    speed: f32,
+    transit_half_width: f32,
+) -> Result<(), RouteError> {
+    let n = route.len();
+    if n < 2 {
+        return Err(RouteError::Unreachable);
+    }
+    let mut j = 0usize;
+    let mut best = f32::INFINITY;
+    for (i, w) in route.iter().enumerate() {
+        let d = vec3::dist(&w.pos, pos);
+        if d < best {
+            best = d;
+            j = i;
+        }
+    }
+    let (Some(first), Some(last)) = (route.first().copied(), route.last().copied()) else {
+        return Err(RouteError::Unreachable);
+    };
+    let closed = vec3::dist(&first.pos, &last.pos) <= SAME_POINT;
+    let tj = route.get(j).map_or(0.0, |w| w.t);
+    if closed && j < n - 1 {
+        let period = last.t - first.t;
+        // Drop the duplicate closing point, rotate so j is first, close the circuit again.
+        route.truncate(n - 1);
+        for (o, w) in route.iter_mut().enumerate() {
+            w.t = if o >= j { w.t - tj } else { period - tj + w.t };
+        }
+        route.rotate_left(j);
+        let mut close = route.first().copied().ok_or(RouteError::Unreachable)?;
+        close.t = period;
+        route.push(close).map_err(|_| RouteError::PathTooLong)?;
+    } else {
+        for w in route.iter_mut() {
+            w.t -= tj;
+        }
+        route.rotate_left(j);
+        route.truncate(n - j);
+        if route.len() < 2 {
+            return Err(RouteError::Unreachable);
+        }
+    }
+    let d = route.first().map_or(0.0, |w| vec3::dist(&w.pos, pos));
+    let lead = if speed > 0.0 { d / speed } else { 0.0 };
+    for w in route.iter_mut() {
+        w.t += t + lead;
+    }
+    if d > SAME_POINT {
+        let hw = route.first().map_or(transit_half_width, |w| w.half_width);
+        let here = Waypoint {
+            pos: *pos,
+            t,
+            speed,
+            half_width: transit_half_width.min(hw),
+        };
+        route.insert(0, here).map_err(|_| RouteError::PathTooLong)?;
+    }
+    Ok(())
+}
+
+/// The roadmap node nearest (horizontally) to `p`.
+pub fn nearest_node(m: &Mission, p: &[f32; 3]) -> Option<u16> {
+    let mut best: Option<(f32, u16)> = None;
+    for (i, n) in m.roadmap.nodes.iter().enumerate() {
+        let d = libm::hypotf(n.pos[0] - p[0], n.pos[1] - p[1]);
+        if best.is_none_or(|(b, _)| d < b) {
+            best = Some((d, u16::try_from(i).unwrap_or(u16::MAX)));
+        }
+    }
+    best.map(|(_, i)| i)
+}
+
+/// Replaces `m.route` by the return to base: from `pos` straight along the current leg to its
+/// end waypoint `ahead` (the planned corridor), to the roadmap node nearest to it, then along the
+/// turn-aware shortest roadmap path to the base node, at altitude `z` and cruise speed, timed from
+/// `t`. `heading` is the current leg's direction. Leg half-widths on the roadmap are the edge
+/// clearance to the buffered obstacles plus `et1 − e_map` (the buffer that lies between them and
+/// the map-grown obstacles). Returns (path nodes, path length).
+#[allow(clippy::too_many_arguments)]
+pub fn return_to_base(
+    m: &mut Mission,
+    planner: &mut RoutePlanner,
+    pos: &[f32; 3],
+    ahead: &Waypoint,
+    current_half_width: f32,
+    heading: [f32; 2],
+    z: f32,
+    t: f32,
+) -> Result<(u16, f32), RouteError> {
+    let start = nearest_node(m, &ahead.pos).ok_or(RouteError::EmptyRoadmap)?;
+    let sp = m
+        .roadmap
+        .nodes
+        .get(usize::from(start))
+        .map_or([0.0; 2], |n| n.pos);
+    let hop = [sp[0] - ahead.pos[0], sp[1] - ahead.pos[1]];
+    let heading = if libm::hypotf(hop[0], hop[1]) > SAME_POINT {
+        hop
+    } else {
+        heading
+    };
+    let mut path: Vec<u16, MAX_NODES> = Vec::new();
+    let length = planner.shortest_path(
+        &m.roadmap,
+        &m.profile,
+        start,
+        heading,
+        m.roadmap.base,
+        &mut path,
+    )?;
+    if path.len() + 2 > MAX_WAYPOINTS {
+        return Err(RouteError::PathTooLong);
+    }
+    let speed = cruise_speed(m);
+    let extra = m.budget.e_pos + m.budget.e_wind;
+    let road = &m.roadmap;
+    let route = &mut m.route;
+    route.clear();
+    let push = |route: &mut Route, p: [f32; 3], hw: f32| -> Result<(), RouteError> {
+        let (t_next, close) = match route.last() {
+            Some(last) => {
+                let d = vec3::dist(&last.pos, &p);
+                (last.t + d / speed.max(0.1), d <= SAME_POINT)
+            }
+            None => (t, false),
+        };
+        if close {
+            if let Some(last) = route.last_mut() {
+                last.half_width = last.half_width.min(hw);
+            }
+            return Ok(());
+        }
+        route
+            .push(Waypoint {
+                pos: p,
+                t: t_next,
+                speed,
+                half_width: hw,
+            })
+            .map_err(|_| RouteError::PathTooLong)
+    };
+    push(route, *pos, current_half_width)?;
+    push(route, [ahead.pos[0], ahead.pos[1], z], current_half_width)?;
+    for (k, &n) in path.iter().enumerate() {
+        let node = road
+            .nodes
+            .get(usize::from(n))
+            .ok_or(RouteError::BadNode(n))?;
+        // Half-width of the leg that starts at this node: the edge to the next path node.
+        let next = path.get(k + 1).copied();
+        let hw = next
+            .and_then(|b| {
+                road.edges
+                    .iter()
+                    .find(|e| (e.a == n && e.b == b) || (e.b == n && e.a == b))
+            })
+            .map_or(node.clearance + extra, |e| e.clearance + extra);
+        push(route, [node.pos[0], node.pos[1], z], hw)?;
+    }
+    if route.len() < 2 {
+        // Already at the base: a one-leg route onto it.
+        let p = route.first().map_or(*pos, |w| w.pos);
+        route
+            .push(Waypoint {
+                pos: p,
+                t: t + 1.0,
+                speed: 0.0,
+                half_width: current_half_width,
+            })
+            .map_err(|_| RouteError::PathTooLong)?;
+    }
+    Ok((u16::try_from(path.len()).unwrap_or(u16::MAX), length))
+}
