@@ -190,7 +190,14 @@ pub struct Autopilot {
     z_cmd: f32,
     breach_handled: bool,
     link_lost: bool,
-    last_fix: Option<(f32, [f32; 3], [f32; 3])>,
+    /// Mission time of the last fresh position update.
+    last_fix: Option<f32>,
+    /// Mission time the route started (PreFlight → Follow).
+    started_at: Option<f32>,
+    /// The current estimate (input, or dead-reckoned through a link gap).
+    est: ([f32; 3], [f32; 3]),
+    /// The last velocity setpoint sent.
+    u_last: [f32; 3],
     last_t: f32,
     lost: u16,
 }
@@ -216,6 +223,9 @@ impl Autopilot {
             breach_handled: false,
             link_lost: false,
             last_fix: None,
+            started_at: None,
+            est: ([0.0; 3], [0.0; 3]),
+            u_last: [0.0; 3],
             last_t: f32::NEG_INFINITY,
             lost: 0,
         };
@@ -269,6 +279,8 @@ impl Autopilot {
         self.breach_handled = false;
         self.link_lost = false;
         self.last_fix = None;
+        self.started_at = None;
+        self.u_last = [0.0; 3];
         self.lost = 0;
         if self.mission.launch == LaunchDirection::Reversed {
             replan::reverse(&mut self.mission.route);
@@ -331,7 +343,6 @@ impl Autopilot {
             alarms.blob_rejected = self.state == FlightState::Rejected;
             return self.idle_output(input, alarms);
         }
-        self.last_t = t;
 
         // 1. Position estimate and link monitor (dead-reckon through short gaps).
         let (pos, vel) = self.estimate(input);
@@ -351,6 +362,7 @@ impl Autopilot {
         // 4. Reference.
         let mut r = self.reference_point(t);
         if self.state == FlightState::PreFlight && r.phase != Phase::Before {
+            self.started_at = Some(t);
             self.set_state(t, FlightState::Follow);
         }
         let leg = self.leg_index(r.phase);
@@ -421,6 +433,7 @@ impl Autopilot {
             FlightState::PreFlight | FlightState::Rejected => [0.0; 3],
             _ => self.tracker.command(&r.pos, &r.vel, &pos, &vel),
         };
+        self.u_last = velocity_setpoint;
         StepOutput {
             velocity_setpoint,
             reference: r.pos,
@@ -453,8 +466,13 @@ impl Autopilot {
         matches!(self.state, FlightState::Follow | FlightState::Fallback)
     }
 
+    /// The position estimate: the input when fresh; otherwise dead reckoning with the vehicle
+    /// line of Eq. (4) driven by our own last setpoint (the vehicle's autopilot keeps following
+    /// it), from the last estimate.
     fn estimate(&mut self, input: &StepInput<'_>) -> ([f32; 3], [f32; 3]) {
         let t = input.t;
+        let dt = (t - self.last_t).clamp(0.0, 1.0);
+        self.last_t = t;
         let valid = input
             .position
             .iter()
@@ -465,23 +483,27 @@ impl Autopilot {
                 self.link_lost = false;
                 self.events.push(t, EventKind::LinkRestored);
             }
-            self.last_fix = Some((t, input.position, input.velocity));
-            return (input.position, input.velocity);
+            self.last_fix = Some(t);
+            self.est = (input.position, input.velocity);
+            return self.est;
         }
-        let Some((t0, p0, v0)) = self.last_fix else {
-            // Never had a fix: the link is lost from the start once the timeout passes.
-            if !self.link_lost && self.state != FlightState::PreFlight {
-                self.link_lost = true;
-                self.events.push(t, EventKind::LinkLost);
-            }
-            return (input.position, [0.0; 3]);
-        };
-        if !self.link_lost && t - t0 > self.mission.failsafe.lost_link_timeout {
+        let since = self.last_fix.unwrap_or(self.started_at.unwrap_or(t));
+        if !self.link_lost
+            && self.state != FlightState::PreFlight
+            && t - since > self.mission.failsafe.lost_link_timeout
+        {
             self.link_lost = true;
             self.events.push(t, EventKind::LinkLost);
             warn!("link lost");
         }
-        (vec3::add(&p0, &vec3::scale(&v0, t - t0)), v0)
+        if self.last_fix.is_none() {
+            return (input.position, [0.0; 3]);
+        }
+        let (p, v) = self.est;
+        let tau_v = self.mission.profile.tau_v.max(1e-3);
+        let dv = vec3::scale(&vec3::sub(&self.u_last, &v), dt / tau_v);
+        self.est = (vec3::add(&p, &vec3::scale(&v, dt)), vec3::add(&v, &dv));
+        self.est
     }
 
     fn command(
@@ -756,11 +778,14 @@ impl Autopilot {
 
     /// Replaces the reference altitude by the commanded layer, slewing at [`LAYER_RATE`].
     fn apply_altitude(&mut self, mut r: RefPoint, _t: f32) -> RefPoint {
-        let target = match self.state {
-            FlightState::Fallback => self
-                .layer_altitude(self.mission.layers.fallback)
-                .unwrap_or(r.pos[2]),
-            _ => r.pos[2],
+        // The fallback layer holds while the cause lasts, including after arrival.
+        let overriding = self.fallback.is_some()
+            && !matches!(self.state, FlightState::Follow | FlightState::Return);
+        let target = if overriding {
+            self.layer_altitude(self.mission.layers.fallback)
+                .unwrap_or(r.pos[2])
+        } else {
+            r.pos[2]
         };
         if !self.z_cmd.is_finite() {
             self.z_cmd = r.pos[2];
@@ -768,7 +793,7 @@ impl Autopilot {
         let dz_max = LAYER_RATE * self.mission.profile.period;
         let dz = target - self.z_cmd;
         let before = self.z_cmd;
-        if dz.abs() <= dz_max && self.state != FlightState::Fallback {
+        if dz.abs() <= dz_max && !overriding {
             // On the route's own altitude profile: pass it through with its velocity.
             self.z_cmd = target;
         } else {

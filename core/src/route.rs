@@ -89,6 +89,7 @@ pub struct RoutePlanner {
     prev: Vec<u16, MAX_STATES>,
     settled: [u32; MAX_STATES / 32],
     heap: BinaryHeap<u64, Min, HEAP_CAPACITY>,
+    heap_limit: usize,
     stats: SearchStats,
 }
 
@@ -145,8 +146,15 @@ impl RoutePlanner {
             prev: Vec::new(),
             settled: [0; MAX_STATES / 32],
             heap: BinaryHeap::new(),
+            heap_limit: HEAP_CAPACITY,
             stats: SearchStats::default(),
         }
+    }
+
+    /// Limits the heap to `n` entries (at most [`HEAP_CAPACITY`]); a search that needs more
+    /// finishes in scan mode. For testing and measuring the overflow path.
+    pub fn set_heap_limit(&mut self, n: usize) {
+        self.heap_limit = n.min(HEAP_CAPACITY);
     }
 
     /// Builds the adjacency of `map` (O(nodes + edges), once per mission).
@@ -234,7 +242,9 @@ impl RoutePlanner {
                 *p = from;
             }
             self.stats.pushes += 1;
-            if !self.stats.scan_mode && self.heap.push(key(d, s)).is_err() {
+            if !self.stats.scan_mode
+                && (self.heap.len() >= self.heap_limit || self.heap.push(key(d, s)).is_err())
+            {
                 self.stats.scan_mode = true;
                 self.heap.clear();
             }

@@ -1,0 +1,419 @@
+//! Every failsafe path of the state machine, flown with the Eq. (4) vehicle (deterministic, no
+//! noise), asserting the state sequence and the logged events.
+mod common;
+
+use sortie_core::events::EventKind;
+use sortie_core::mission::{FailsafeAction, Mission};
+use sortie_core::tracker::Eq4Vehicle;
+use sortie_core::{Autopilot, Command, FlightState, MarginLevel, NeighbourReport, StepInput};
+
+use FlightState::*;
+
+/// The failsafe mission: the rich square mission with the neighbours' schedules moved far away
+/// (so only the scenario's reports matter), node 2 too tight for a U-turn, and one contingency
+/// (for the loss of vehicle 2).
+fn scenario_mission(on_breach: FailsafeAction) -> Mission {
+    let mut m = common::rich_mission();
+    for p in m.neighbour_points.iter_mut() {
+        p.pos[0] += 1000.0;
+    }
+    m.roadmap.nodes[2].clearance = 6.0;
+    m.failsafe.on_breach = on_breach;
+    m.failsafe.separation = 10.0;
+    m.failsafe.horizon = 8.0;
+    m
+}
+
+/// What the scenario does to the world at each step.
+#[derive(Default)]
+struct World {
+    /// (time, displacement) applied to the vehicle once.
+    kick: Option<(f32, [f32; 3])>,
+    /// Position updates are missing in this time window.
+    silent: Option<(f32, f32)>,
+    /// Commands at given times.
+    commands: Vec<(f32, Command)>,
+    /// A neighbour flying a straight line: (id, position at t0, velocity, t0, t1 of reports).
+    neighbour: Option<(u8, [f32; 3], [f32; 3], f32, f32)>,
+}
+
+struct Run {
+    states: Vec<FlightState>,
+    events: Vec<EventKind>,
+    track: Vec<(f32, [f32; 3])>,
+    max_margin: MarginLevel,
+    min_neighbour_distance: f32,
+    done_at: Option<f32>,
+    ap: Autopilot,
+}
+
+fn fly(
+    m: &Mission,
+    contingencies: &[sortie_core::mission::Contingency],
+    world: &World,
+    t_max: f32,
+) -> Run {
+    let blob = common::encode(m, contingencies);
+    let mut ap = Autopilot::from_blob(&blob);
+    let mut veh = Eq4Vehicle::new(m.route[0].pos, &m.profile);
+    let mut run = Run {
+        states: vec![ap.state()],
+        events: Vec::new(),
+        track: Vec::new(),
+        max_margin: MarginLevel::Normal,
+        min_neighbour_distance: f32::INFINITY,
+        done_at: None,
+        ap: Autopilot::from_blob(&blob),
+    };
+    let period = m.profile.period;
+    let mut kicked = false;
+    let steps = (t_max / period) as usize;
+    for k in 0..steps {
+        let t = k as f32 * period;
+        if let Some((tk, d)) = world.kick
+            && !kicked
+            && t >= tk
+        {
+            kicked = true;
+            for i in 0..3 {
+                veh.x[i] += d[i];
+            }
+        }
+        let command = world
+            .commands
+            .iter()
+            .find(|(tc, _)| (t - tc).abs() < period * 0.5)
+            .map(|c| c.1);
+        let mut reports = Vec::new();
+        if let Some((id, p0, v, t0, t1)) = world.neighbour {
+            let p = [
+                p0[0] + v[0] * (t - t0),
+                p0[1] + v[1] * (t - t0),
+                p0[2] + v[2] * (t - t0),
+            ];
+            if t >= t0 && t <= t1 {
+                reports.push(NeighbourReport {
+                    vehicle: id,
+                    pos: p,
+                    vel: v,
+                    t,
+                });
+                let d = ((p[0] - veh.x[0]).powi(2)
+                    + (p[1] - veh.x[1]).powi(2)
+                    + (p[2] - veh.x[2]).powi(2))
+                .sqrt();
+                run.min_neighbour_distance = run.min_neighbour_distance.min(d);
+            }
+        }
+        let fresh = !world.silent.is_some_and(|(a, b)| t >= a && t < b);
+        let input = StepInput {
+            t,
+            position: veh.x,
+            velocity: veh.v,
+            fresh,
+            command,
+            neighbours: &reports,
+            blob: &blob,
+        };
+        let out = ap.step(&input);
+        if run.states.last() != Some(&out.state) {
+            run.states.push(out.state);
+        }
+        if out.state == Done && run.done_at.is_none() {
+            run.done_at = Some(t);
+        }
+        run.max_margin = run.max_margin.max(out.alarms.margin);
+        veh.step(&out.velocity_setpoint);
+        run.track.push((t, veh.x));
+    }
+    run.events = ap.events().map(|e| e.kind).collect();
+    run.ap = ap;
+    run
+}
+
+fn has(events: &[EventKind], f: impl Fn(&EventKind) -> bool) -> bool {
+    events.iter().any(f)
+}
+
+fn final_pos(run: &Run) -> [f32; 3] {
+    run.track.last().unwrap().1
+}
+
+fn near(a: [f32; 3], b: [f32; 3], tol: f32) -> bool {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() <= tol
+}
+
+#[test]
+fn nominal_flight_raises_no_alarm() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let run = fly(&m, &[], &World::default(), 30.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert_eq!(run.max_margin, MarginLevel::Normal);
+    assert!(near(final_pos(&run), [0.0, 0.0, 30.0], 2.0));
+}
+
+/// A 5 m sideways jump on leg 1 (x = 50 line) at t = 9 s: the estimate is 5 m off the
+/// centreline, beyond the 7.75 − 4 = 3.75 m allowance.
+fn kick() -> World {
+    World {
+        kick: Some((9.0, [-5.0, 0.0, 0.0])),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn breach_holds_on_the_centreline_then_resumes_retimed() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let mut w = kick();
+    w.commands.push((20.0, Command::Resume));
+    let run = fly(&m, &[], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Hold, Follow, Done]);
+    assert_eq!(run.max_margin, MarginLevel::Breach);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::Margin {
+            level: MarginLevel::Breach,
+            ..
+        }
+    )));
+    // While holding, the vehicle sits on leg 1's centreline (x = 50) near y of the kick.
+    let at_18 = run.track.iter().find(|(t, _)| *t >= 18.0).unwrap().1;
+    assert!(
+        (at_18[0] - 50.0).abs() < 0.1,
+        "not on the centreline: {at_18:?}"
+    );
+    // Re-timed: the route ends ~11 s (the hold) after its planned end (26 s).
+    let done = run.done_at.unwrap();
+    assert!(done > 26.0 + 10.0 && done < 26.0 + 12.5, "done at {done}");
+}
+
+#[test]
+fn breach_climbs_to_the_fallback_layer() {
+    let m = scenario_mission(FailsafeAction::ClimbToFallback);
+    let run = fly(&m, &[], &kick(), 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Fallback, Done]);
+    assert!(has(
+        &run.events,
+        |e| matches!(e, EventKind::Layer { altitude } if *altitude == 40.0)
+    ));
+    assert!((final_pos(&run)[2] - 40.0).abs() < 0.1);
+}
+
+#[test]
+fn breach_returns_to_base_along_the_roadmap_with_the_turn_constraint() {
+    let m = scenario_mission(FailsafeAction::ReturnToBase);
+    let run = fly(&m, &[], &kick(), 60.0);
+    assert_eq!(run.states, [PreFlight, Follow, Return, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::ReturnPlanned { nodes: 4, .. }
+    )));
+    // Path 2 → 3 → 0 → 4: node 2 is too tight for the U-turn back via node 1.
+    let route: Vec<[f32; 2]> = run
+        .ap
+        .mission()
+        .route
+        .iter()
+        .map(|w| [w.pos[0], w.pos[1]])
+        .collect();
+    assert_eq!(
+        route[1..],
+        [[50.0, 50.0], [0.0, 50.0], [0.0, 0.0], [-20.0, 0.0]]
+    );
+    assert!(near(final_pos(&run), [-20.0, 0.0, 30.0], 2.5));
+    // After the breach (t = 9 s) the vehicle goes on to (50, 50), then via (0, 50) home, and
+    // never turns back to (50, 0).
+    let after: Vec<[f32; 3]> = run
+        .track
+        .iter()
+        .filter(|(t, _)| *t > 9.5)
+        .map(|s| s.1)
+        .collect();
+    assert!(after.iter().any(|x| near(*x, [0.0, 50.0, 30.0], 3.0)));
+    assert!(!after.iter().any(|x| near(*x, [50.0, 0.0, 30.0], 10.0)));
+}
+
+#[test]
+fn neighbour_conflict_switches_layer_and_back() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    // Vehicle 0 flies head-on down leg 1 (x = 50) at 30 m, reported from t = 7 to 20 s; the
+    // two meet at t ≈ 14.6 s, about 7 s after the conflict is first predicted (horizon 8 s).
+    let w = World {
+        neighbour: Some((0, [50.0, 120.0, 30.0], [0.0, -8.0, 0.0], 7.0, 20.0)),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Fallback, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::ConflictPredicted { vehicle: 0, .. }
+    )));
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::ConflictCleared
+    )));
+    assert!(has(
+        &run.events,
+        |e| matches!(e, EventKind::Layer { altitude } if *altitude == 40.0)
+    ));
+    assert!(
+        run.min_neighbour_distance >= 9.0,
+        "separation lost: {}",
+        run.min_neighbour_distance
+    );
+    assert!(
+        (final_pos(&run)[2] - 30.0).abs() < 0.1,
+        "back on the nominal layer"
+    );
+}
+
+#[test]
+fn neighbour_schedule_predicts_conflict_without_reports() {
+    let mut m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    // Vehicle 2's schedule crosses leg 1 head-on at 30 m between t = 8 and 14 s.
+    let s = m.neighbours[1];
+    let pts = &mut m.neighbour_points[usize::from(s.start)..usize::from(s.start + s.len)];
+    for (p, (y, t)) in pts
+        .iter_mut()
+        .zip([(80.0, 7.0), (32.0, 13.0), (-16.0, 19.0)])
+    {
+        p.pos = [50.0, y, 30.0];
+        p.t = t;
+    }
+    let run = fly(&m, &[], &World::default(), 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Fallback, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::ConflictPredicted { vehicle: 2, .. }
+    )));
+}
+
+#[test]
+fn lost_vehicle_switches_to_its_contingency_retimed_from_now() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        commands: vec![(10.0, Command::VehicleLost(2))],
+        ..Default::default()
+    };
+    let run = fly(&m, &[common::contingency_for(2)], &w, 50.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::Contingency {
+            lost: 2,
+            waypoints: 6
+        }
+    )));
+    let r = &run.ap.mission().route;
+    // Starts where the vehicle was at t = 10 s, then the circuit rotated to start at (50, 0).
+    assert!((r[0].t - 10.0).abs() < 1e-4 && (r[0].pos[0] - 50.0).abs() < 0.5);
+    assert_eq!([r[1].pos[0], r[1].pos[1]], [50.0, 0.0]);
+    assert_eq!([r[5].pos[0], r[5].pos[1]], [50.0, 0.0]);
+    assert!(near(final_pos(&run), [50.0, 0.0, 30.0], 2.0));
+    assert_eq!(run.ap.lost_vehicles(), 1 << 2);
+}
+
+#[test]
+fn lost_vehicle_without_contingency_keeps_the_route_and_says_so() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        commands: vec![(10.0, Command::VehicleLost(0))],
+        ..Default::default()
+    };
+    let run = fly(&m, &[common::contingency_for(2)], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::ContingencyMissing { lost: 0 }
+    )));
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::CommandRejected
+    )));
+    assert!(near(final_pos(&run), [0.0, 0.0, 30.0], 2.0));
+}
+
+#[test]
+fn lost_link_returns_to_base_by_dead_reckoning() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        silent: Some((10.0, 30.0)),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 60.0);
+    assert_eq!(run.states, [PreFlight, Follow, Return, Done]);
+    let lost = run
+        .events
+        .iter()
+        .position(|e| matches!(e, EventKind::LinkLost))
+        .unwrap();
+    let planned = run
+        .events
+        .iter()
+        .position(|e| matches!(e, EventKind::ReturnPlanned { .. }))
+        .unwrap();
+    assert!(lost < planned);
+    assert!(has(&run.events, |e| matches!(e, EventKind::LinkRestored)));
+    assert!(near(final_pos(&run), [-20.0, 0.0, 30.0], 2.5));
+}
+
+#[test]
+fn launch_reversal_before_start_flies_the_circuit_backwards() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        commands: vec![(0.5, Command::ReverseLaunch), (5.0, Command::ReverseLaunch)],
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(e, EventKind::LaunchReversed)));
+    // The second reversal (in flight) is refused.
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::CommandRejected
+    )));
+    // First corner reached is (0, 50), not (50, 0).
+    let first = run
+        .track
+        .iter()
+        .find(|(_, x)| near(*x, [0.0, 50.0, 30.0], 2.0) || near(*x, [50.0, 0.0, 30.0], 2.0))
+        .unwrap();
+    assert!(near(first.1, [0.0, 50.0, 30.0], 2.0));
+    let r = &run.ap.mission().route;
+    assert_eq!(r[0].t, 1.0);
+    assert!((r[4].t - m.route[4].t).abs() < 1e-4);
+}
+
+#[test]
+fn blob_launch_direction_reversed_is_honoured() {
+    let mut m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    m.launch = sortie_core::mission::LaunchDirection::Reversed;
+    let run = fly(&m, &[], &World::default(), 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert_eq!(
+        [
+            run.ap.mission().route[1].pos[0],
+            run.ap.mission().route[1].pos[1]
+        ],
+        [0.0, 50.0]
+    );
+}
+
+#[test]
+fn rejected_blob_never_flies() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let mut blob = common::encode(&m, &[]);
+    let last = blob.len() - 1;
+    blob[last] ^= 0x01;
+    let mut ap = Autopilot::from_blob(&blob);
+    assert!(matches!(
+        ap.rejection(),
+        Some(sortie_core::DecodeError::BadCrc { .. })
+    ));
+    for k in 0..3000 {
+        let out = ap.step(&StepInput::new(k as f32 * 0.01, [0.0, 0.0, 30.0], [0.0; 3]));
+        assert_eq!(out.state, Rejected);
+        assert_eq!(out.velocity_setpoint, [0.0; 3]);
+        assert!(out.alarms.blob_rejected);
+    }
+}
