@@ -24,6 +24,9 @@ fn scenario_mission(on_breach: FailsafeAction) -> Mission {
     m
 }
 
+/// A neighbour on a straight line: (id, position at t0, velocity, t0, t1 of reports).
+type Straight = (u8, [f32; 3], [f32; 3], f32, f32);
+
 /// What the scenario does to the world at each step.
 #[derive(Default)]
 struct World {
@@ -34,7 +37,7 @@ struct World {
     /// Commands at given times.
     commands: Vec<(f32, Command)>,
     /// A neighbour flying a straight line: (id, position at t0, velocity, t0, t1 of reports).
-    neighbour: Option<(u8, [f32; 3], [f32; 3], f32, f32)>,
+    neighbour: Option<Straight>,
 }
 
 struct Run {
@@ -75,8 +78,8 @@ fn fly(
             && t >= tk
         {
             kicked = true;
-            for i in 0..3 {
-                veh.x[i] += d[i];
+            for (x, dx) in veh.x.iter_mut().zip(d) {
+                *x += dx;
             }
         }
         let command = world
