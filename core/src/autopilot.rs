@@ -206,12 +206,29 @@ impl Autopilot {
     /// An autopilot for an already decoded and validated mission, in [`FlightState::PreFlight`].
     /// A mission whose launch direction is [`LaunchDirection::Reversed`] is reversed here.
     pub fn new(mission: Mission) -> Self {
-        let mut a = Self {
-            tracker: Tracker::new(&mission.profile, true),
-            mission,
+        let mut a = Self::empty();
+        a.tracker = Tracker::new(&mission.profile, true);
+        a.mission = mission;
+        a.reset();
+        a
+    }
+
+    /// An autopilot with no mission (all zero, `const`: a firmware can keep it in a `static`
+    /// in `.bss` and call [`Self::reload`] with the flash blob, so the ~160 KiB of core state is
+    /// never built on the stack). Until a blob is loaded it stays in `PreFlight` with an empty
+    /// route and commands zero velocity.
+    pub const fn empty() -> Self {
+        Self {
+            mission: Mission::empty(),
             state: FlightState::PreFlight,
             reject: None,
             reference: Reference::new(),
+            tracker: Tracker {
+                kp: 0.0,
+                kd: 0.0,
+                feed_forward: false,
+                limit: 0.0,
+            },
             margin: MarginMonitor::new(),
             planner: RoutePlanner::new(),
             events: EventLog::new(),
@@ -219,25 +236,23 @@ impl Autopilot {
             hold: None,
             fallback: None,
             clear_since: None,
-            z_cmd: f32::NAN,
+            z_cmd: 0.0,
             breach_handled: false,
             link_lost: false,
             last_fix: None,
             started_at: None,
             est: ([0.0; 3], [0.0; 3]),
             u_last: [0.0; 3],
-            last_t: f32::NEG_INFINITY,
+            last_t: 0.0,
             lost: 0,
-        };
-        a.reset();
-        a
+        }
     }
 
     /// Pre-flight check of the blob: decode and validate it. A rejected blob gives an autopilot
     /// in [`FlightState::Rejected`] that commands zero velocity and reports why
     /// ([`Self::rejection`]).
     pub fn from_blob(blob: &[u8]) -> Self {
-        let mut a = Self::new(Mission::default());
+        let mut a = Self::empty();
         a.reload(blob);
         a
     }
@@ -676,7 +691,11 @@ impl Autopilot {
         } else {
             pos[2]
         };
-        let z = z.clamp(self.mission.profile.alt_min, self.mission.profile.alt_max);
+        let z = vec3::clampf(
+            z,
+            self.mission.profile.alt_min,
+            self.mission.profile.alt_max,
+        );
         // Work on a copy of the route header so a failure can fall back to holding.
         let saved_first = self.mission.route.first().copied();
         match replan::return_to_base(
@@ -797,7 +816,7 @@ impl Autopilot {
             // On the route's own altitude profile: pass it through with its velocity.
             self.z_cmd = target;
         } else {
-            self.z_cmd += dz.clamp(-dz_max, dz_max);
+            self.z_cmd += vec3::clampf(dz, -dz_max, dz_max);
             r.vel[2] = (self.z_cmd - before) / self.mission.profile.period;
         }
         if (self.z_cmd - target).abs() < 1e-3 && (before - target).abs() >= 1e-3 {

@@ -35,9 +35,20 @@ pub fn reverse(route: &mut Route) {
     }
 }
 
+/// Rotates the route left by `k` (no-op if `k` is out of range).
+/// Three reversals, so no panicking path is linked in (`slice::rotate_left` asserts).
+fn rotate_left(route: &mut Route, k: usize) {
+    let s = route.as_mut_slice();
+    if let Some((a, b)) = s.split_at_mut_checked(k) {
+        a.reverse();
+        b.reverse();
+        s.reverse();
+    }
+}
+
 /// The cruise speed for onboard-planned legs: 70 % of vmax, at least vmin.
 pub fn cruise_speed(m: &Mission) -> f32 {
-    (0.7 * m.profile.vmax).clamp(m.profile.vmin, m.profile.vmax)
+    vec3::clampf(0.7 * m.profile.vmax, m.profile.vmin, m.profile.vmax)
 }
 
 /// Re-times a contingency route (relative times) from now: the vehicle at `pos` flies straight
@@ -78,7 +89,7 @@ pub fn retime_contingency(
         for (o, w) in route.iter_mut().enumerate() {
             w.t = if o >= j { w.t - tj } else { period - tj + w.t };
         }
-        route.rotate_left(j);
+        rotate_left(route, j);
         let mut close = route.first().copied().ok_or(RouteError::Unreachable)?;
         close.t = period;
         route.push(close).map_err(|_| RouteError::PathTooLong)?;
@@ -86,7 +97,7 @@ pub fn retime_contingency(
         for w in route.iter_mut() {
             w.t -= tj;
         }
-        route.rotate_left(j);
+        rotate_left(route, j);
         route.truncate(n - j);
         if route.len() < 2 {
             return Err(RouteError::Unreachable);
@@ -105,7 +116,9 @@ pub fn retime_contingency(
             speed,
             half_width: transit_half_width.min(hw),
         };
-        route.insert(0, here).map_err(|_| RouteError::PathTooLong)?;
+        route.push(here).map_err(|_| RouteError::PathTooLong)?;
+        let len = route.len();
+        rotate_left(route, len - 1);
     }
     Ok(())
 }

@@ -89,7 +89,8 @@ pub struct RoutePlanner {
     prev: Vec<u16, MAX_STATES>,
     settled: [u32; MAX_STATES / 32],
     heap: BinaryHeap<u64, Min, HEAP_CAPACITY>,
-    heap_limit: usize,
+    /// Heap entry limit below the capacity (tests); `None` = the full capacity.
+    heap_limit: Option<usize>,
     stats: SearchStats,
 }
 
@@ -138,7 +139,7 @@ fn key(d: f32, s: u16) -> u64 {
 
 impl RoutePlanner {
     /// An empty planner (call [`Self::build`] before searching).
-    pub fn new() -> Self {
+    pub const fn new() -> Self {
         Self {
             adj_start: Vec::new(),
             adj: Vec::new(),
@@ -146,15 +147,19 @@ impl RoutePlanner {
             prev: Vec::new(),
             settled: [0; MAX_STATES / 32],
             heap: BinaryHeap::new(),
-            heap_limit: HEAP_CAPACITY,
-            stats: SearchStats::default(),
+            heap_limit: None,
+            stats: SearchStats {
+                settled: 0,
+                pushes: 0,
+                scan_mode: false,
+            },
         }
     }
 
     /// Limits the heap to `n` entries (at most [`HEAP_CAPACITY`]); a search that needs more
     /// finishes in scan mode. For testing and measuring the overflow path.
     pub fn set_heap_limit(&mut self, n: usize) {
-        self.heap_limit = n.min(HEAP_CAPACITY);
+        self.heap_limit = Some(n.min(HEAP_CAPACITY));
     }
 
     /// Builds the adjacency of `map` (O(nodes + edges), once per mission).
@@ -243,7 +248,8 @@ impl RoutePlanner {
             }
             self.stats.pushes += 1;
             if !self.stats.scan_mode
-                && (self.heap.len() >= self.heap_limit || self.heap.push(key(d, s)).is_err())
+                && (self.heap.len() >= self.heap_limit.unwrap_or(HEAP_CAPACITY)
+                    || self.heap.push(key(d, s)).is_err())
             {
                 self.stats.scan_mode = true;
                 self.heap.clear();

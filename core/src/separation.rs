@@ -25,7 +25,7 @@ pub struct Approach {
 pub fn closest_approach(r: &[f32; 3], w: &[f32; 3], h: f32) -> (f32, f32) {
     let ww = vec3::dot(w, w);
     let tau = if ww > 1e-9 {
-        (-vec3::dot(r, w) / ww).clamp(0.0, h.max(0.0))
+        vec3::clampf(-vec3::dot(r, w) / ww, 0.0, h.max(0.0))
     } else {
         0.0
     };

@@ -36,3 +36,10 @@ pub fn norm(a: &[f32; 3]) -> f32 {
 pub fn dist(a: &[f32; 3], b: &[f32; 3]) -> f32 {
     norm(&sub(a, b))
 }
+
+/// `x` limited to `[lo, hi]` without `f32::clamp`'s panic on `lo > hi` or NaN bounds (a NaN `x`
+/// gives `lo`; if `lo > hi` the result is `hi`).
+#[inline]
+pub fn clampf(x: f32, lo: f32, hi: f32) -> f32 {
+    x.max(lo).min(hi)
+}

@@ -152,7 +152,9 @@ pub fn encode_with_contingencies(
         return Err(EncodeError::TooLarge(to_u32(total)));
     }
     let payload_len = to_u32(total - HEADER_LEN);
-    let (head, payload) = w.buf.split_at_mut(HEADER_LEN);
+    let Some((head, payload)) = w.buf.split_at_mut_checked(HEADER_LEN) else {
+        return Err(EncodeError::BufferFull(0));
+    };
     let payload = payload.get(..total - HEADER_LEN).unwrap_or(&[]);
     let mut h = [0u8; HEADER_LEN];
     h[0..4].copy_from_slice(&MAGIC);

@@ -298,3 +298,69 @@ pub struct Mission {
     /// pass contingencies to [`super::encode_with_contingencies`]).
     pub contingencies: ContingencyIndex,
 }
+
+impl Mission {
+    /// An empty mission with every field zero (not valid: decode a blob into it). `const`, so a
+    /// firmware can place a mission (or an [`crate::Autopilot`]) in a `static` in `.bss` instead
+    /// of building ~90 KiB on the stack.
+    pub const fn empty() -> Self {
+        Self {
+            vehicle_id: 0,
+            fleet_size: 0,
+            origin: GeoOrigin {
+                lat_e7: 0,
+                lon_e7: 0,
+                alt_m: 0.0,
+            },
+            profile: VehicleProfile {
+                vmin: 0.0,
+                vmax: 0.0,
+                amax: 0.0,
+                tau_x: 0.0,
+                tau_v: 0.0,
+                period: 0.0,
+                alt_min: 0.0,
+                alt_max: 0.0,
+                alt_nominal: 0.0,
+                hover: false,
+                damping: 0.0,
+            },
+            budget: ErrorBudget {
+                e_map: 0.0,
+                e_pos: 0.0,
+                e_wind: 0.0,
+                et1: 0.0,
+            },
+            route: Vec::new(),
+            launch: LaunchDirection::Forward,
+            layers: AltitudeLayers {
+                layers: Vec::new(),
+                nominal: 0,
+                fallback: 0,
+            },
+            roadmap: Roadmap {
+                nodes: Vec::new(),
+                edges: Vec::new(),
+                base: 0,
+            },
+            neighbours: Vec::new(),
+            neighbour_points: Vec::new(),
+            failsafe: FailsafeConfig {
+                caution: 0.0,
+                warning: 0.0,
+                hysteresis: 0.0,
+                on_breach: FailsafeAction::HoldOnCentreline,
+                on_lost_link: FailsafeAction::HoldOnCentreline,
+                lost_link_timeout: 0.0,
+                separation: 0.0,
+                horizon: 0.0,
+                clear_time: 0.0,
+            },
+            contingencies: ContingencyIndex {
+                count: 0,
+                offset: 0,
+                covered: 0,
+            },
+        }
+    }
+}

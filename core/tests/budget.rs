@@ -1,0 +1,27 @@
+//! The RAM budget of the core: decoded mission at full capacity plus all core state.
+use sortie_core::Autopilot;
+use sortie_core::mission::Mission;
+use sortie_core::route::RoutePlanner;
+
+/// Target from issue 2: decoded mission + core state within 160 KiB (STM32F4-class, 192 KiB).
+const BUDGET: usize = 160 * 1024;
+
+#[test]
+fn autopilot_fits_the_ram_budget() {
+    let (m, a, r) = (
+        size_of::<Mission>(),
+        size_of::<Autopilot>(),
+        size_of::<RoutePlanner>(),
+    );
+    println!("Mission {m} B, RoutePlanner {r} B, Autopilot {a} B (budget {BUDGET} B)");
+    assert!(a <= BUDGET, "Autopilot is {a} B");
+    assert!(m + r <= a);
+}
+
+#[test]
+fn empty_autopilot_is_const_and_idle() {
+    static EMPTY: Autopilot = Autopilot::empty();
+    let mut ap = EMPTY.clone();
+    let out = ap.step(&sortie_core::StepInput::new(1.0, [0.0; 3], [0.0; 3]));
+    assert_eq!(out.velocity_setpoint, [0.0; 3]);
+}
