@@ -468,3 +468,52 @@ proptest! {
         prop_assert_eq!(common::encode(&back, &c), blob);
     }
 }
+
+/// Recomputes the header's length and CRC so that a mutated payload reaches the decoder's
+/// section parsing and validation (the CRC would otherwise stop it first).
+fn reseal(blob: &mut Vec<u8>) {
+    let n = (blob.len() - 16) as u32;
+    blob[8..12].copy_from_slice(&n.to_le_bytes());
+    let crc = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+    let mut d = crc.digest();
+    d.update(&blob[..12]);
+    d.update(&blob[16..]);
+    let c = d.finalize();
+    blob[12..16].copy_from_slice(&c.to_le_bytes());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+    /// Resealed random corruption (byte changes, cuts, insertions) never panics the decoder,
+    /// and whatever it accepts is a mission that validates and re-encodes.
+    #[test]
+    fn resealed_corruption_is_rejected_or_valid(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..3), 1..8),
+    ) {
+        let (m, c) = both();
+        let mut blob = common::encode(&m, &c);
+        for (at, byte, kind) in edits {
+            let i = 16 + at.index(blob.len() - 16);
+            match kind {
+                0 => blob[i] = byte,
+                1 => blob.truncate(i.max(17)),
+                _ => blob.insert(i, byte),
+            }
+        }
+        reseal(&mut blob);
+        if let Ok(back) = mission::decode(&blob) {
+            prop_assert!(mission::validate::mission(&back).is_ok());
+            let mut buf = vec![0u8; 64 * 1024];
+            prop_assert!(mission::encode(&back, &mut buf).is_ok());
+        }
+    }
+
+    /// Arbitrary bytes behind a valid header never panic the decoder.
+    #[test]
+    fn random_payloads_never_panic(payload in prop::collection::vec(any::<u8>(), 0..600)) {
+        let mut blob = b"SRTM\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00".to_vec();
+        blob.extend(payload);
+        reseal(&mut blob);
+        let _ = mission::decode(&blob);
+    }
+}
