@@ -471,7 +471,7 @@ proptest! {
 
 /// Recomputes the header's length and CRC so that a mutated payload reaches the decoder's
 /// section parsing and validation (the CRC would otherwise stop it first).
-fn reseal(blob: &mut Vec<u8>) {
+fn reseal(blob: &mut [u8]) {
     let n = (blob.len() - 16) as u32;
     blob[8..12].copy_from_slice(&n.to_le_bytes());
     let crc = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
