@@ -24,6 +24,7 @@ fn main() -> Result<()> {
 
 /// Benchmarks: (name, package, bench target).
 const BENCHES: &[(&str, &str, &str)] = &[
+    ("step", "sortie-core", "step"),
     ("sim", "sortie-sim", "sim"),
     ("roadmap", "sortie-planner", "roadmap"),
     ("paths", "sortie-planner", "paths"),
