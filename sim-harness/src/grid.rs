@@ -1,0 +1,413 @@
+//! A uniform grid of precomputed segment buckets for fast exact distance queries: the distance
+//! from a point to a set of segments (obstacle boundaries, or a route polyline) and, for closed
+//! rings, whether the point is inside.
+//!
+//! For each cell with centre `c` and half-diagonal `h`, let `D` be the distance from `c` to the
+//! nearest segment. Any point `p` of the cell has its nearest segment within `D + h` of `p`, so
+//! within `D + 2h` of `c`: the cell keeps exactly the segments with `dist(c, s) ≤ min(D + 2h,
+//! cap + h)` and a query scans only those. Distances beyond `cap` are reported as `cap` (the grid
+//! covers the segments' bounding box grown by `cap`, so a point outside it is farther than `cap`
+//! from everything).
+//!
+//! Inside tests (closed rings, even–odd per owner, so holes work): each cell also stores the
+//! owners whose rings contain its centre (scanline fill at build time). A point `p` is inside
+//! owner `o` iff the centre is, XOR the segment `c → p` crosses an odd number of `o`'s edges; the
+//! edges that can cross it intersect the cell, so they are all in the cell's list.
+//!
+//! Building costs one pass per segment over the cells within `cap` of it; a query is a scan of a
+//! short list with no allocation.
+
+use crate::math::{dist2_point_segment, segments_cross};
+
+/// One segment and the ring (owner) it belongs to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// First end, metres.
+    pub a: [f64; 2],
+    /// Second end, metres.
+    pub b: [f64; 2],
+    /// Owner index (obstacle index for closed rings, 0 for a polyline).
+    pub owner: u32,
+}
+
+/// Upper bound on the number of cells; the cell size grows to respect it.
+pub const MAX_CELLS: usize = 1 << 22;
+
+/// Segment buckets on a uniform grid.
+#[derive(Debug, Clone)]
+pub struct SegmentGrid {
+    origin: [f64; 2],
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cap: f64,
+    closed: bool,
+    /// CSR offsets into `items`, one per cell plus one.
+    offsets: Vec<u32>,
+    items: Vec<Segment>,
+    /// CSR offsets into `inside`, one per cell plus one (closed rings only).
+    inside_offsets: Vec<u32>,
+    inside: Vec<u32>,
+}
+
+impl SegmentGrid {
+    /// Builds the grid. `segments` should be sorted by owner (the constructor sorts a copy if
+    /// not); `closed` says whether owners are closed rings (enables inside tests); `cell` is the
+    /// requested cell size and `cap` the largest distance of interest, both metres.
+    pub fn new(segments: &[Segment], closed: bool, cell: f64, cap: f64) -> Self {
+        let mut segs = segments.to_vec();
+        segs.sort_by_key(|s| s.owner); // stable: keeps the input order within an owner
+        let cap = cap.max(0.0);
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for s in &segs {
+            for p in [s.a, s.b] {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+        }
+        if segs.is_empty() {
+            lo = [0.0; 2];
+            hi = [0.0; 2];
+        }
+        let mut cell = cell.max(1e-3);
+        let margin = cap + cell;
+        let extent = [hi[0] - lo[0] + 2.0 * margin, hi[1] - lo[1] + 2.0 * margin];
+        let area = extent[0] * extent[1];
+        if area / (cell * cell) > MAX_CELLS as f64 {
+            cell = (area / MAX_CELLS as f64).sqrt() * 1.01;
+        }
+        let margin = cap + cell;
+        let origin = [lo[0] - margin, lo[1] - margin];
+        let nx = (((hi[0] - lo[0] + 2.0 * margin) / cell).ceil() as usize).max(1);
+        let ny = (((hi[1] - lo[1] + 2.0 * margin) / cell).ceil() as usize).max(1);
+        let mut grid = Self {
+            origin,
+            cell,
+            nx,
+            ny,
+            cap,
+            closed,
+            offsets: vec![0; nx * ny + 1],
+            items: Vec::new(),
+            inside_offsets: vec![0; nx * ny + 1],
+            inside: Vec::new(),
+        };
+        if !segs.is_empty() {
+            grid.fill_segments(&segs);
+            if closed {
+                grid.fill_inside(&segs);
+            }
+        }
+        grid
+    }
+
+    /// The cell size actually used (grown if the area needed more than [`MAX_CELLS`]).
+    pub fn cell_size(&self) -> f64 {
+        self.cell
+    }
+
+    /// The distance cap.
+    pub fn cap(&self) -> f64 {
+        self.cap
+    }
+
+    fn center(&self, ix: usize, iy: usize) -> [f64; 2] {
+        [
+            self.origin[0] + (ix as f64 + 0.5) * self.cell,
+            self.origin[1] + (iy as f64 + 0.5) * self.cell,
+        ]
+    }
+
+    /// Inclusive cell index ranges whose centres lie within `r` of the segment's bounding box.
+    fn cell_range(&self, s: &Segment, r: f64) -> (usize, usize, usize, usize) {
+        let f = |v: f64, o: f64, n: usize| -> usize {
+            let i = ((v - o) / self.cell - 0.5).floor();
+            i.clamp(0.0, (n - 1) as f64) as usize
+        };
+        let g = |v: f64, o: f64, n: usize| -> usize {
+            let i = ((v - o) / self.cell - 0.5).ceil();
+            i.clamp(0.0, (n - 1) as f64) as usize
+        };
+        (
+            f(s.a[0].min(s.b[0]) - r, self.origin[0], self.nx),
+            g(s.a[0].max(s.b[0]) + r, self.origin[0], self.nx),
+            f(s.a[1].min(s.b[1]) - r, self.origin[1], self.ny),
+            g(s.a[1].max(s.b[1]) + r, self.origin[1], self.ny),
+        )
+    }
+
+    fn fill_segments(&mut self, segs: &[Segment]) {
+        let h = self.cell * std::f64::consts::FRAC_1_SQRT_2;
+        let reach = self.cap + h;
+        let ncell = self.nx * self.ny;
+        // Pass 1: distance from each centre to its nearest segment (within reach).
+        let mut nearest = vec![f64::INFINITY; ncell];
+        for s in segs {
+            let (x0, x1, y0, y1) = self.cell_range(s, reach);
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    let d = dist2_point_segment(self.center(ix, iy), s.a, s.b).sqrt();
+                    let n = &mut nearest[iy * self.nx + ix];
+                    if d < *n {
+                        *n = d;
+                    }
+                }
+            }
+        }
+        let keep = |d: f64, dn: f64| d <= (dn + 2.0 * h).min(reach);
+        // Pass 2: count; pass 3: fill, in owner order so each cell's list is sorted by owner.
+        let mut count = vec![0u32; ncell + 1];
+        for s in segs {
+            let (x0, x1, y0, y1) = self.cell_range(s, reach);
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    let c = iy * self.nx + ix;
+                    let d = dist2_point_segment(self.center(ix, iy), s.a, s.b).sqrt();
+                    if keep(d, nearest[c]) {
+                        count[c + 1] += 1;
+                    }
+                }
+            }
+        }
+        for c in 0..ncell {
+            count[c + 1] += count[c];
+        }
+        self.offsets.copy_from_slice(&count);
+        let mut cursor: Vec<u32> = count[..ncell].to_vec();
+        let placeholder = Segment {
+            a: [0.0; 2],
+            b: [0.0; 2],
+            owner: 0,
+        };
+        self.items = vec![placeholder; count[ncell] as usize];
+        for s in segs {
+            let (x0, x1, y0, y1) = self.cell_range(s, reach);
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    let c = iy * self.nx + ix;
+                    let d = dist2_point_segment(self.center(ix, iy), s.a, s.b).sqrt();
+                    if keep(d, nearest[c]) {
+                        self.items[cursor[c] as usize] = *s;
+                        cursor[c] += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Scanline fill: for every row of centres, the even–odd intervals of each owner.
+    fn fill_inside(&mut self, segs: &[Segment]) {
+        let ncell = self.nx * self.ny;
+        let mut per_cell: Vec<Vec<u32>> = vec![Vec::new(); ncell];
+        let mut xs: Vec<f64> = Vec::new();
+        let mut start = 0;
+        while start < segs.len() {
+            let owner = segs[start].owner;
+            let mut end = start;
+            let (mut ylo, mut yhi) = (f64::INFINITY, f64::NEG_INFINITY);
+            while end < segs.len() && segs[end].owner == owner {
+                ylo = ylo.min(segs[end].a[1].min(segs[end].b[1]));
+                yhi = yhi.max(segs[end].a[1].max(segs[end].b[1]));
+                end += 1;
+            }
+            let ring = &segs[start..end];
+            let iy0 = (((ylo - self.origin[1]) / self.cell - 0.5).floor().max(0.0)) as usize;
+            let iy1 =
+                ((((yhi - self.origin[1]) / self.cell - 0.5).ceil()) as usize).min(self.ny - 1);
+            for iy in iy0..=iy1 {
+                let y = self.center(0, iy)[1];
+                xs.clear();
+                for s in ring {
+                    if (s.a[1] > y) != (s.b[1] > y) {
+                        let t = (y - s.a[1]) / (s.b[1] - s.a[1]);
+                        xs.push(s.a[0] + t * (s.b[0] - s.a[0]));
+                    }
+                }
+                xs.sort_by(f64::total_cmp);
+                for pair in xs.chunks_exact(2) {
+                    // Centres with x in [x0, x1) are inside.
+                    let ix0 = ((pair[0] - self.origin[0]) / self.cell - 0.5)
+                        .ceil()
+                        .max(0.0) as usize;
+                    let ix1 = ((pair[1] - self.origin[0]) / self.cell - 0.5).ceil();
+                    let ix1 = (ix1.max(0.0) as usize).min(self.nx);
+                    for ix in ix0..ix1 {
+                        per_cell[iy * self.nx + ix].push(owner);
+                    }
+                }
+            }
+            start = end;
+        }
+        let mut total = 0u32;
+        for (c, list) in per_cell.iter().enumerate() {
+            self.inside_offsets[c] = total;
+            total += list.len() as u32;
+        }
+        self.inside_offsets[ncell] = total;
+        self.inside = per_cell.into_iter().flatten().collect();
+    }
+
+    /// Signed distance from `p` to the segments, clamped to `[−cap, cap]`: positive outside,
+    /// negative inside a closed ring (for polylines always ≥ 0).
+    #[inline]
+    pub fn signed_distance(&self, p: [f64; 2]) -> f64 {
+        let fx = (p[0] - self.origin[0]) / self.cell;
+        let fy = (p[1] - self.origin[1]) / self.cell;
+        if !(fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64) {
+            return self.cap;
+        }
+        let (ix, iy) = (fx as usize, fy as usize);
+        let c = iy * self.nx + ix;
+        let items = &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize];
+        let mut best = self.cap * self.cap;
+        if !self.closed {
+            for s in items {
+                best = best.min(dist2_point_segment(p, s.a, s.b));
+            }
+            return best.sqrt();
+        }
+        let center = self.center(ix, iy);
+        let ins =
+            &self.inside[self.inside_offsets[c] as usize..self.inside_offsets[c + 1] as usize];
+        let mut inside = false;
+        let mut j = 0;
+        let mut i = 0;
+        while i < items.len() {
+            let owner = items[i].owner;
+            let mut parity = false;
+            while i < items.len() && items[i].owner == owner {
+                let s = &items[i];
+                best = best.min(dist2_point_segment(p, s.a, s.b));
+                parity ^= segments_cross(center, p, s.a, s.b);
+                i += 1;
+            }
+            while j < ins.len() && ins[j] < owner {
+                inside = true; // centre inside an owner with no edge near: p is inside too
+                j += 1;
+            }
+            let center_in = j < ins.len() && ins[j] == owner;
+            if center_in {
+                j += 1;
+            }
+            inside |= parity != center_in;
+        }
+        inside |= j < ins.len();
+        let d = best.sqrt();
+        if inside { -d } else { d }
+    }
+}
+
+/// Brute-force signed distance (reference for tests): even–odd per owner over all segments.
+pub fn brute_signed_distance(segs: &[Segment], closed: bool, p: [f64; 2]) -> f64 {
+    let mut best = f64::INFINITY;
+    for s in segs {
+        best = best.min(dist2_point_segment(p, s.a, s.b));
+    }
+    let d = best.sqrt();
+    if !closed {
+        return d;
+    }
+    let mut owners: Vec<u32> = segs.iter().map(|s| s.owner).collect();
+    owners.sort_unstable();
+    owners.dedup();
+    let far = [p[0] + 1e7, p[1] + 1.234e6];
+    let inside = owners.iter().any(|&o| {
+        segs.iter()
+            .filter(|s| s.owner == o && segments_cross(p, far, s.a, s.b))
+            .count()
+            % 2
+            == 1
+    });
+    if inside { -d } else { d }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn ring(points: &[[f64; 2]], owner: u32) -> Vec<Segment> {
+        (0..points.len())
+            .map(|i| Segment {
+                a: points[i],
+                b: points[(i + 1) % points.len()],
+                owner,
+            })
+            .collect()
+    }
+
+    fn world() -> Vec<Segment> {
+        let mut s = ring(&[[0.0, 0.0], [20.0, 0.0], [20.0, 10.0], [0.0, 10.0]], 0);
+        // A hole in obstacle 0.
+        s.extend(ring(&[[5.0, 3.0], [8.0, 3.0], [8.0, 6.0], [5.0, 6.0]], 0));
+        // A triangle, and a square overlapping the first rectangle (two owners).
+        s.extend(ring(&[[40.0, 5.0], [55.0, 0.0], [47.0, 17.0]], 1));
+        s.extend(ring(
+            &[[15.0, 8.0], [25.0, 8.0], [25.0, 18.0], [15.0, 18.0]],
+            2,
+        ));
+        s
+    }
+
+    #[test]
+    fn matches_brute_force_everywhere() {
+        let segs = world();
+        let grid = SegmentGrid::new(&segs, true, 2.5, 15.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..20_000 {
+            let p = [rng.random_range(-25.0..80.0), rng.random_range(-25.0..45.0)];
+            let want = brute_signed_distance(&segs, true, p).clamp(-15.0, 15.0);
+            let got = grid.signed_distance(p);
+            assert!(
+                (want - got).abs() < 1e-9,
+                "at {p:?}: grid {got}, brute {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn hole_and_overlap() {
+        let grid = SegmentGrid::new(&world(), true, 2.5, 15.0);
+        assert!(grid.signed_distance([2.0, 2.0]) < 0.0);
+        assert!(
+            grid.signed_distance([6.5, 4.5]) > 0.0,
+            "inside the hole is outside"
+        );
+        assert!(
+            grid.signed_distance([18.0, 9.0]) < 0.0,
+            "overlap of two owners is inside"
+        );
+        assert!((grid.signed_distance([30.0, 12.0]) - 5.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn polyline_distance() {
+        let segs = vec![
+            Segment {
+                a: [0.0, 0.0],
+                b: [50.0, 0.0],
+                owner: 0,
+            },
+            Segment {
+                a: [50.0, 0.0],
+                b: [50.0, 50.0],
+                owner: 0,
+            },
+        ];
+        let grid = SegmentGrid::new(&segs, false, 4.0, 30.0);
+        assert!((grid.signed_distance([25.0, 3.0]) - 3.0).abs() < 1e-12);
+        assert!((grid.signed_distance([53.0, 25.0]) - 3.0).abs() < 1e-12);
+        assert_eq!(grid.signed_distance([25.0, 40.0]), 25.0);
+        assert_eq!(grid.signed_distance([-500.0, 0.0]), 30.0);
+    }
+
+    #[test]
+    fn empty_grid_is_far() {
+        let grid = SegmentGrid::new(&[], true, 4.0, 30.0);
+        assert_eq!(grid.signed_distance([0.0, 0.0]), 30.0);
+    }
+}
