@@ -1,0 +1,608 @@
+//! Flying one or many vehicles together, lock-step at the control period `T`, each with its own
+//! real [`sortie_core::autopilot::Autopilot`].
+//!
+//! One tick at mission time `t = k·T`, for every vehicle in input order:
+//!
+//! 1. the core steps on the estimate `truth + GPS error` (velocity: the true ground velocity),
+//!    with the other airborne vehicles' estimates as neighbour reports taken at `t`;
+//! 2. the metrics sample the truth at `t` (cross-track, clearance, reference error, limits,
+//!    waypoint passages, alarms, state transitions);
+//! 3. the vehicle model integrates to `t + T` with the core's setpoint and the local wind, and
+//!    the wind and GPS processes advance.
+//!
+//! Then the separation of every pair of airborne vehicles is sampled. A vehicle waits at its first
+//! waypoint while the core is in `PreFlight` (not airborne: no wind, no separation), is launched
+//! at the planned speed of its first waypoint along the first leg (clamped into its speed band)
+//! when the core leaves `PreFlight`, and stops (lands) when the core reports `Done`. A rejected
+//! blob never flies. The run ends when every vehicle has stopped or `extra_time` after the latest
+//! planned arrival.
+//!
+//! The per-tick path allocates nothing (transitions are pushed to a vector only when the state
+//! changes). Expensive distance queries are skipped when a 1-Lipschitz bound proves they cannot
+//! change the running extremum, so the reported extrema are exact.
+
+use rand_chacha::ChaCha8Rng;
+use sortie_core::autopilot::{Autopilot, FlightState, MarginLevel, NeighbourReport, StepInput};
+use sortie_core::config::{MAX_BLOB_BYTES, MAX_VEHICLES};
+use sortie_core::mission::{self, DecodeError, Mission, ValidationError};
+
+use crate::gps::{GpsConfig, GpsError};
+use crate::math::{V3, dot, from_f32, norm, scale, sub, to_f32};
+use crate::metrics::{AlarmsSeen, FleetMetrics, Transition, VehicleMetrics};
+use crate::route::{Passage, RouteGeometry};
+use crate::seed::vehicle_rng;
+use crate::vehicle::{VehicleLimits, VehicleState};
+use crate::wind::{WindConfig, WindState};
+use crate::world::World;
+
+/// Settings of one run (everything but the missions and the world).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SimConfig {
+    /// Seed of every random stream of the run.
+    pub seed: u64,
+    /// Wind.
+    pub wind: WindConfig,
+    /// GPS error.
+    pub gps: GpsConfig,
+    /// How long past the latest planned arrival the run may go on, s.
+    pub extra_time: f64,
+    /// Cross-track errors beyond this are reported as this value, m.
+    pub cross_track_cap: f64,
+}
+
+impl Default for SimConfig {
+    /// Seed 0, no wind, the paper's 2 m CEP, 60 s of slack, 50 m cross-track cap.
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            wind: WindConfig::default(),
+            gps: GpsConfig::default(),
+            extra_time: 60.0,
+            cross_track_cap: 50.0,
+        }
+    }
+}
+
+/// Why a fleet cannot be flown.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// No vehicle given.
+    #[error("no mission to fly")]
+    Empty,
+    /// More vehicles than the core supports.
+    #[error("{0} vehicles: at most {MAX_VEHICLES} fly together")]
+    TooManyVehicles(usize),
+    /// A blob did not decode.
+    #[error("mission {index}: blob rejected: {error}")]
+    Decode {
+        /// Input index.
+        index: usize,
+        /// The core's reason.
+        error: DecodeError,
+    },
+    /// The control period is not positive and finite.
+    #[error("mission {index}: control period {period} s is not positive")]
+    BadPeriod {
+        /// Input index.
+        index: usize,
+        /// The period.
+        period: f64,
+    },
+    /// Vehicles would not run lock-step.
+    #[error("mission {index}: control period {period} s differs from mission 0's {expected} s")]
+    PeriodMismatch {
+        /// Input index.
+        index: usize,
+        /// Its period.
+        period: f64,
+        /// The first mission's period.
+        expected: f64,
+    },
+    /// A mission fails the core's validation.
+    #[error("mission {index} (vehicle {vehicle}): {error}")]
+    Invalid {
+        /// Input index.
+        index: usize,
+        /// Vehicle id.
+        vehicle: u8,
+        /// The core's reason.
+        error: ValidationError,
+    },
+    /// Two missions carry the same vehicle id.
+    #[error("missions {first} and {second} both carry vehicle id {vehicle}")]
+    DuplicateVehicle {
+        /// Earlier input index.
+        first: usize,
+        /// Later input index.
+        second: usize,
+        /// The id.
+        vehicle: u8,
+    },
+}
+
+/// One prepared mission: decoded, with its route geometry and limits.
+#[derive(Debug, Clone)]
+struct Entry {
+    mission: Box<Mission>,
+    blob: Vec<u8>,
+    route: RouteGeometry,
+    limits: VehicleLimits,
+}
+
+/// Missions prepared for flying (decoded once; reused by every run of a campaign).
+#[derive(Debug, Clone)]
+pub struct Fleet {
+    entries: Vec<Entry>,
+    period: f64,
+    cross_track_cap: f64,
+}
+
+impl Fleet {
+    /// Prepares decoded missions. Cross-track errors are exact up to `cross_track_cap` metres.
+    pub fn from_missions(missions: Vec<Mission>, cross_track_cap: f64) -> Result<Self, SimError> {
+        let with_blobs = missions.into_iter().map(|m| (m, Vec::new())).collect();
+        Self::build(with_blobs, cross_track_cap)
+    }
+
+    /// Decodes and prepares blobs (the bytes are kept for the core's on-demand sections).
+    pub fn from_blobs(blobs: Vec<Vec<u8>>, cross_track_cap: f64) -> Result<Self, SimError> {
+        let mut with_blobs = Vec::with_capacity(blobs.len());
+        for (index, blob) in blobs.into_iter().enumerate() {
+            let m = mission::decode(&blob).map_err(|error| SimError::Decode { index, error })?;
+            with_blobs.push((m, blob));
+        }
+        Self::build(with_blobs, cross_track_cap)
+    }
+
+    fn build(missions: Vec<(Mission, Vec<u8>)>, cap: f64) -> Result<Self, SimError> {
+        if missions.is_empty() {
+            return Err(SimError::Empty);
+        }
+        if missions.len() > MAX_VEHICLES {
+            return Err(SimError::TooManyVehicles(missions.len()));
+        }
+        let mut entries: Vec<Entry> = Vec::with_capacity(missions.len());
+        let mut period = 0.0;
+        for (index, (m, blob)) in missions.into_iter().enumerate() {
+            let p = &m.profile;
+            let this = f64::from(p.period);
+            if !(this.is_finite() && this > 0.0) {
+                return Err(SimError::BadPeriod { index, period: this });
+            }
+            if index == 0 {
+                period = this;
+            } else if (this - period).abs() > 1e-9 {
+                return Err(SimError::PeriodMismatch {
+                    index,
+                    period: this,
+                    expected: period,
+                });
+            }
+            if let Err(error) = mission::validate::mission(&m) {
+                return Err(SimError::Invalid {
+                    index,
+                    vehicle: m.vehicle_id,
+                    error,
+                });
+            }
+            if let Some(first) = entries.iter().position(|e| e.mission.vehicle_id == m.vehicle_id) {
+                return Err(SimError::DuplicateVehicle {
+                    first,
+                    second: index,
+                    vehicle: m.vehicle_id,
+                });
+            }
+            let limits = VehicleLimits {
+                vmin: f64::from(p.vmin),
+                vmax: f64::from(p.vmax),
+                amax: f64::from(p.amax),
+                tau_v: f64::from(p.tau_v),
+                hover: p.hover,
+            };
+            let route = RouteGeometry::from_waypoints(&m.route, cap);
+            entries.push(Entry {
+                mission: Box::new(m),
+                blob,
+                route,
+                limits,
+            });
+        }
+        Ok(Self {
+            entries,
+            period,
+            cross_track_cap: cap,
+        })
+    }
+
+    /// Number of vehicles.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether the fleet is empty (never: construction refuses it).
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// The common control period `T`, s.
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// The missions, in input order.
+    pub fn missions(&self) -> impl Iterator<Item = &Mission> {
+        self.entries.iter().map(|e| e.mission.as_ref())
+    }
+
+    /// Latest planned arrival over the fleet, s.
+    pub fn planned_end(&self) -> f64 {
+        self.entries
+            .iter()
+            .filter_map(|e| e.route.times().last().copied())
+            .fold(0.0, f64::max)
+    }
+
+    /// The cross-track cap the routes were prepared with, m.
+    pub fn cross_track_cap(&self) -> f64 {
+        self.cross_track_cap
+    }
+}
+
+/// Running state of one vehicle during a run.
+struct Flyer<'a> {
+    entry: &'a Entry,
+    autopilot: Box<Autopilot>,
+    truth: VehicleState,
+    gps: GpsError,
+    wind: WindState,
+    rng: ChaCha8Rng,
+    state: FlightState,
+    airborne: bool,
+    stopped: bool,
+    launch_t: Option<f64>,
+    stop_t: Option<f64>,
+    estimate: V3,
+    ground_velocity: V3,
+    passage: Passage,
+    arrivals: Vec<f64>,
+    // Lipschitz caches: last exact query (position, value).
+    xt_at: [f64; 2],
+    xt_val: f64,
+    cl_at: [f64; 2],
+    cl_val: f64,
+    // Running extrema.
+    max_xt: f64,
+    max_xt_t: f64,
+    max_track2: f64,
+    max_alt: f64,
+    min_cl: f64,
+    min_cl_t: Option<f64>,
+    min_sep2: f64,
+    max_speed2: f64,
+    min_speed2: f64,
+    max_acc2: f64,
+    max_gps2: f64,
+    transitions: Vec<Transition>,
+    margin_max: MarginLevel,
+    alarms: AlarmsSeen,
+}
+
+impl<'a> Flyer<'a> {
+    fn new(entry: &'a Entry, slot: usize, config: &SimConfig, dt: f64, world: &World) -> Self {
+        let mut rng = vehicle_rng(config.seed, slot);
+        let gps = GpsError::new(&config.gps, dt, &mut rng);
+        let wind = WindState::new(&config.wind, dt, &mut rng);
+        let pts = entry.route.points();
+        let start = pts.first().copied().unwrap_or([0.0; 3]);
+        let heading = pts
+            .iter()
+            .find(|p| norm(sub(**p, start)) > 1e-6)
+            .map_or([1.0, 0.0, 0.0], |p| {
+                let d = sub(*p, start);
+                scale(d, 1.0 / norm(d))
+            });
+        let speed0 = entry.mission.route.first().map_or(0.0, |w| f64::from(w.speed));
+        let truth = VehicleState::new(start, scale(heading, speed0), heading, &entry.limits);
+        let autopilot = Box::new(Autopilot::new((*entry.mission).clone()));
+        let state = autopilot.state();
+        let cap = world.cap();
+        Self {
+            entry,
+            autopilot,
+            truth,
+            gps,
+            wind,
+            rng,
+            state,
+            airborne: false,
+            stopped: false,
+            launch_t: None,
+            stop_t: None,
+            estimate: start,
+            ground_velocity: [0.0; 3],
+            passage: Passage::default(),
+            arrivals: vec![f64::NAN; pts.len()],
+            xt_at: [f64::NAN; 2],
+            xt_val: 0.0,
+            cl_at: [f64::NAN; 2],
+            cl_val: cap,
+            max_xt: 0.0,
+            max_xt_t: 0.0,
+            max_track2: 0.0,
+            max_alt: 0.0,
+            min_cl: cap,
+            min_cl_t: None,
+            min_sep2: f64::INFINITY,
+            max_speed2: 0.0,
+            min_speed2: f64::INFINITY,
+            max_acc2: 0.0,
+            max_gps2: 0.0,
+            transitions: Vec::with_capacity(8),
+            margin_max: MarginLevel::Normal,
+            alarms: AlarmsSeen::default(),
+        }
+    }
+
+    fn report(&self, t: f64) -> NeighbourReport {
+        NeighbourReport {
+            vehicle: self.entry.mission.vehicle_id,
+            pos: to_f32(self.estimate),
+            vel: to_f32(self.ground_velocity),
+            t: t as f32,
+        }
+    }
+
+    /// Core step, metrics at `t`, then integration to `t + dt`.
+    #[inline]
+    fn tick(&mut self, t: f64, dt: f64, neighbours: &[NeighbourReport], config: &SimConfig, world: &World) {
+        let e = self.gps.error();
+        let p = self.truth.position;
+        self.estimate = [p[0] + e[0], p[1] + e[1], p[2] + e[2]];
+        let velocity = if self.airborne { self.ground_velocity } else { [0.0; 3] };
+        let mut input = StepInput::new(t as f32, to_f32(self.estimate), to_f32(velocity));
+        input.neighbours = neighbours;
+        input.blob = &self.entry.blob;
+        let out = self.autopilot.step(&input);
+
+        if out.state != self.state {
+            self.transitions.push(Transition {
+                t,
+                from: format!("{:?}", self.state),
+                to: format!("{:?}", out.state),
+            });
+            self.state = out.state;
+        }
+        self.count_alarms(&out.alarms, t);
+        match out.state {
+            FlightState::PreFlight => return,
+            FlightState::Rejected | FlightState::Done => {
+                self.airborne = false;
+                self.stopped = true;
+                if self.stop_t.is_none() {
+                    self.stop_t = Some(t);
+                }
+                return;
+            }
+            _ => {}
+        }
+        if !self.airborne {
+            self.airborne = true;
+            self.launch_t = Some(t);
+            self.ground_velocity = self.truth.ground_velocity(self.wind.wind(&config.wind));
+        }
+        let following = matches!(out.state, FlightState::Follow | FlightState::Hold | FlightState::Fallback);
+        self.sample(t, &out.reference, following, world);
+
+        let wind = self.wind.wind(&config.wind);
+        self.truth.step(from_f32(out.velocity_setpoint), wind, dt, &self.entry.limits);
+        let acc2 = dot(self.truth.last_acceleration, self.truth.last_acceleration);
+        self.max_acc2 = self.max_acc2.max(acc2);
+        let s2 = dot(self.truth.air_velocity, self.truth.air_velocity);
+        self.max_speed2 = self.max_speed2.max(s2);
+        self.min_speed2 = self.min_speed2.min(s2);
+        self.wind.step(&config.wind, t + dt, dt, self.ground_velocity, &mut self.rng);
+        self.ground_velocity = self.truth.ground_velocity(self.wind.wind(&config.wind));
+        self.gps.step(&mut self.rng);
+    }
+
+    #[inline]
+    fn sample(&mut self, t: f64, reference: &[f32; 3], following: bool, world: &World) {
+        let p = self.truth.position;
+        let pxy = [p[0], p[1]];
+        let r = from_f32(*reference);
+        let d = sub(p, r);
+        self.max_track2 = self.max_track2.max(dot(d, d));
+        self.max_alt = self.max_alt.max(d[2].abs());
+        let e = sub(self.estimate, p);
+        self.max_gps2 = self.max_gps2.max(e[0] * e[0] + e[1] * e[1]);
+
+        if following {
+            // Upper bound of the distance to the route since the last exact query.
+            let moved = (pxy[0] - self.xt_at[0]).hypot(pxy[1] - self.xt_at[1]);
+            if !(self.xt_val + moved <= self.max_xt) {
+                let v = self.entry.route.cross_track(p);
+                self.xt_at = pxy;
+                self.xt_val = v;
+                if v > self.max_xt {
+                    self.max_xt = v;
+                    self.max_xt_t = t;
+                }
+            }
+        }
+        let moved = (pxy[0] - self.cl_at[0]).hypot(pxy[1] - self.cl_at[1]);
+        if !(self.cl_val - moved >= self.min_cl) {
+            let v = world.clearance(pxy);
+            self.cl_at = pxy;
+            self.cl_val = v;
+            if v < self.min_cl || self.min_cl_t.is_none() {
+                self.min_cl = self.min_cl.min(v);
+                self.min_cl_t = Some(t);
+            }
+        }
+        self.passage.update(&self.entry.route, p, t, &mut self.arrivals);
+    }
+
+    fn count_alarms(&mut self, a: &sortie_core::autopilot::Alarms, t: f64) {
+        if a.margin != MarginLevel::Normal {
+            self.alarms.margin_steps += 1;
+            self.alarms.margin_first.get_or_insert(t);
+            self.margin_max = self.margin_max.max(a.margin);
+        }
+        if a.blob_rejected {
+            self.alarms.blob_rejected_steps += 1;
+        }
+        if a.lost_link {
+            self.alarms.lost_link_steps += 1;
+        }
+        if a.conflict {
+            self.alarms.conflict_steps += 1;
+            self.alarms.conflict_first.get_or_insert(t);
+        }
+        if a.command_failed {
+            self.alarms.command_failed_steps += 1;
+        }
+    }
+
+    fn finish(mut self, end_t: f64, world: &World) -> VehicleMetrics {
+        let arrivals: Vec<Option<f64>> = self
+            .arrivals
+            .iter()
+            .map(|&e| if e.is_nan() { None } else { Some(e) })
+            .collect();
+        let reached = arrivals.iter().flatten().count();
+        let max_abs = arrivals.iter().flatten().map(|e| e.abs()).reduce(f64::max);
+        let times = self.entry.route.times();
+        let planned = match (times.first(), times.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        };
+        let flight_time = self
+            .launch_t
+            .map_or(0.0, |l| self.stop_t.unwrap_or(end_t) - l);
+        self.alarms.margin_max = format!("{:?}", self.margin_max);
+        let flew = self.launch_t.is_some();
+        VehicleMetrics {
+            vehicle_id: self.entry.mission.vehicle_id,
+            max_cross_track: self.max_xt,
+            max_cross_track_t: self.max_xt_t,
+            cross_track_cap: self.entry.route.cap(),
+            max_tracking_error: self.max_track2.sqrt(),
+            max_altitude_error: self.max_alt,
+            min_clearance: self.min_cl,
+            min_clearance_t: self.min_cl_t,
+            clearance_cap: world.cap(),
+            touched_obstacle: self.min_cl <= 0.0,
+            min_separation: self.min_sep2.is_finite().then(|| self.min_sep2.sqrt()),
+            arrival_errors: arrivals,
+            max_abs_arrival_error: max_abs,
+            waypoints_reached: reached,
+            flight_time,
+            planned_flight_time: planned,
+            completed: self.state == FlightState::Done,
+            max_airspeed: self.max_speed2.sqrt(),
+            min_airspeed: if flew { self.min_speed2.sqrt() } else { 0.0 },
+            max_acceleration: self.max_acc2.sqrt(),
+            max_gps_error: self.max_gps2.sqrt(),
+            final_state: format!("{:?}", self.state),
+            transitions: self.transitions,
+            alarms: self.alarms,
+        }
+    }
+}
+
+/// Flies the fleet once over `world` and returns its metrics.
+pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
+    let dt = fleet.period;
+    let mut flyers: Vec<Flyer<'_>> = fleet
+        .entries
+        .iter()
+        .enumerate()
+        .map(|(slot, e)| Flyer::new(e, slot, config, dt, world))
+        .collect();
+    let n = flyers.len();
+    let end = fleet.planned_end() + config.extra_time.max(0.0);
+    let steps_max = (end / dt).ceil().max(0.0) as u64 + 1;
+    let mut reports: Vec<NeighbourReport> = Vec::with_capacity(n);
+    let mut slot_of: Vec<usize> = vec![usize::MAX; n];
+    let mut min_sep2 = f64::INFINITY;
+    let mut min_pair = None;
+    let mut min_sep_t = None;
+    let mut vehicle_steps = 0u64;
+    let mut t = 0.0;
+    let mut k = 0u64;
+    while k < steps_max {
+        t = k as f64 * dt;
+        // Neighbour reports at t: every airborne vehicle's estimate.
+        reports.clear();
+        for (i, f) in flyers.iter().enumerate() {
+            slot_of[i] = usize::MAX;
+            if f.airborne {
+                slot_of[i] = reports.len();
+                reports.push(f.report(t));
+            }
+        }
+        let mut active = 0;
+        for i in 0..n {
+            if flyers[i].stopped {
+                continue;
+            }
+            active += 1;
+            vehicle_steps += 1;
+            let s = slot_of[i];
+            if s != usize::MAX && !reports.is_empty() {
+                let last = reports.len() - 1;
+                reports.swap(s, last);
+                flyers[i].tick(t, dt, &reports[..last], config, world);
+                reports.swap(s, last);
+            } else {
+                flyers[i].tick(t, dt, &reports, config, world);
+            }
+        }
+        if active == 0 {
+            break;
+        }
+        // Separation of the airborne pairs, sampled on the integrated positions (time t + T).
+        for i in 0..n {
+            if !flyers[i].airborne {
+                continue;
+            }
+            for j in (i + 1)..n {
+                if !flyers[j].airborne {
+                    continue;
+                }
+                let d = sub(flyers[i].truth.position, flyers[j].truth.position);
+                let d2 = dot(d, d);
+                if d2 < flyers[i].min_sep2 {
+                    flyers[i].min_sep2 = d2;
+                }
+                if d2 < flyers[j].min_sep2 {
+                    flyers[j].min_sep2 = d2;
+                }
+                if d2 < min_sep2 {
+                    min_sep2 = d2;
+                    min_pair = Some((flyers[i].entry.mission.vehicle_id, flyers[j].entry.mission.vehicle_id));
+                    min_sep_t = Some(t + dt);
+                }
+            }
+        }
+        k += 1;
+    }
+    let vehicles = flyers.into_iter().map(|f| f.finish(t, world)).collect();
+    FleetMetrics {
+        seed: config.seed,
+        duration: t,
+        vehicle_steps,
+        vehicles,
+        min_separation: min_sep2.is_finite().then(|| min_sep2.sqrt()),
+        min_separation_pair: min_pair,
+        min_separation_t: min_sep_t,
+    }
+}
+
+/// Encodes a mission into a fresh blob (helper for tests and tools that build missions in code).
+pub fn encode_blob(m: &Mission) -> Result<Vec<u8>, sortie_core::mission::EncodeError> {
+    let mut buf = vec![0u8; MAX_BLOB_BYTES];
+    let n = mission::encode(m, &mut buf)?;
+    buf.truncate(n);
+    Ok(buf)
+}
