@@ -1,4 +1,158 @@
+//! Simulation speed: vehicle-steps per second for fleets of 1, 4 and 16 vehicles on 1 and 2
+//! threads, every part switched on (core step, vehicle model, steady wind + the paper's gust,
+//! GPS error with CEP 2 m, clearance to true obstacles, cross-track, separation, metrics).
+//!
+//! Run: `cargo bench -p sortie-sim --bench sim` (or `cargo xtask bench sim`).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use sortie_core::autopilot::{Autopilot, StepInput};
+use sortie_core::mission::{Mission, VehicleProfile};
+use sortie_sim::scenario::{mission, timed_route};
+use sortie_sim::{
+    Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, WindConfig, World, WorldOptions, monte_carlo,
+};
+
+/// A lawnmower survey of `lanes` passes, `length` m long and 20 m apart, offset by `x0`.
+fn lawnmower(x0: f32, lanes: usize, length: f32, z: f32) -> Vec<[f32; 3]> {
+    let mut c = Vec::new();
+    for i in 0..lanes {
+        let y = 20.0 * i as f32;
+        let (a, b) = if i % 2 == 0 {
+            (0.0, length)
+        } else {
+            (length, 0.0)
+        };
+        c.push([x0 + a, y, z]);
+        c.push([x0 + b, y, z]);
+    }
+    c
+}
+
+fn fleet_missions(n: usize) -> (Vec<Mission>, World) {
+    let p = VehicleProfile::paper_fixed_wing();
+    let mut missions = Vec::new();
+    let mut obstacles = Vec::new();
+    for k in 0..n {
+        let x0 = 320.0 * k as f32;
+        let route = timed_route(&lawnmower(x0, 10, 200.0, p.alt_nominal), &p, 10.0, 0.0);
+        missions.push(mission(k as u8, n as u8, p, &route).expect("valid bench mission"));
+        // Buildings around the survey area, 15 m outside it.
+        let x0 = f64::from(x0);
+        for j in 0..10 {
+            let s = 20.0 * j as f64;
+            obstacles.push(Obstacle::rectangle(x0 + s, -35.0, x0 + s + 12.0, -15.0));
+            obstacles.push(Obstacle::rectangle(x0 + s, 195.0, x0 + s + 12.0, 215.0));
+            obstacles.push(Obstacle::rectangle(x0 - 35.0, s, x0 - 15.0, s + 12.0));
+            obstacles.push(Obstacle::rectangle(x0 + 215.0, s, x0 + 235.0, s + 12.0));
+        }
+    }
+    let world = World::new(obstacles, WorldOptions::default()).expect("valid bench world");
+    (missions, world)
+}
+
+/// CPU time of the whole process (all threads), seconds, from `/proc/self/stat` (Linux; clock
+/// ticks of 10 ms). The machine is shared, so wall time alone understates the speed.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
+        return f64::NAN;
+    };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // After the command name: state is field 3 overall, utime 14 and stime 15.
+    let tick = |i: usize| {
+        f.get(i - 3)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    (tick(14) + tick(15)) / 100.0
+}
+
+fn core_only(m: &Mission) -> f64 {
+    let mut ap = Autopilot::new(m.clone());
+    let end = m.route.last().map_or(0.0, |w| w.t);
+    let steps = (end / m.profile.period) as usize;
+    let start = Instant::now();
+    let mut x = m.route[0].pos;
+    let mut v = [0.0f32; 3];
+    for k in 0..steps {
+        let out = ap.step(&StepInput::new(k as f32 * m.profile.period, x, v));
+        v = out.velocity_setpoint;
+        for i in 0..3 {
+            x[i] += v[i] * m.profile.period;
+        }
+    }
+    black_box(x);
+    steps as f64 / start.elapsed().as_secs_f64()
+}
+
 fn main() {
-    eprintln!("benchmark not built yet");
-    std::process::exit(1)
+    let config = SimConfig {
+        seed: 1,
+        wind: WindConfig {
+            gust: Some(GustConfig::PAPER),
+            ..WindConfig::from_speed_direction(3.0, 270.0)
+        },
+        gps: GpsConfig::default(),
+        ..SimConfig::default()
+    };
+    println!("sortie-sim: vehicle-steps per second (T = 0.01 s, fixed-wing, lawnmower 10 × 200 m,");
+    println!("steady wind 3 m/s + paper gust, GPS CEP 2 m, 80 buildings per vehicle, all metrics)");
+    println!();
+    println!("(wall = elapsed time; cpu = vehicle-steps per CPU-second, i.e. per busy core)");
+    println!();
+    println!(
+        "{:>8} {:>7} {:>5} {:>13} {:>8} {:>8} {:>16} {:>16} {:>12}",
+        "vehicles",
+        "threads",
+        "runs",
+        "vehicle-steps",
+        "wall s",
+        "cpu s",
+        "wall veh-steps/s",
+        "cpu veh-steps/s",
+        "cpu ns/step"
+    );
+    for n in [1usize, 4, 16] {
+        let (missions, world) = fleet_missions(n);
+        let fleet = Fleet::from_missions(missions, 50.0).expect("valid bench fleet");
+        let runs = (256 / n).max(4) as u64;
+        for threads in [1usize, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("thread pool");
+            // Warm-up, then the measured campaign.
+            pool.install(|| monte_carlo(&fleet, &world, &config, 2, 99));
+            let cpu0 = cpu_seconds();
+            let start = Instant::now();
+            let c = pool.install(|| monte_carlo(&fleet, &world, &config, runs, 7));
+            let secs = start.elapsed().as_secs_f64();
+            let cpu = cpu_seconds() - cpu0;
+            let steps = c.vehicle_steps as f64;
+            println!(
+                "{:>8} {:>7} {:>5} {:>13} {:>8.3} {:>8.2} {:>16.3e} {:>16.3e} {:>12.1}",
+                n,
+                threads,
+                runs,
+                c.vehicle_steps,
+                secs,
+                cpu,
+                steps / secs,
+                steps / cpu,
+                1e9 * cpu / steps
+            );
+        }
+    }
+    let (missions, _) = fleet_missions(1);
+    let rate = core_only(&missions[0]);
+    println!();
+    println!(
+        "core alone (Autopilot::step, one thread): {:.3e} steps/s, {:.1} ns/step",
+        rate,
+        1e9 / rate
+    );
 }

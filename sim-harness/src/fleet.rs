@@ -167,7 +167,10 @@ impl Fleet {
             let p = &m.profile;
             let this = f64::from(p.period);
             if !(this.is_finite() && this > 0.0) {
-                return Err(SimError::BadPeriod { index, period: this });
+                return Err(SimError::BadPeriod {
+                    index,
+                    period: this,
+                });
             }
             if index == 0 {
                 period = this;
@@ -185,7 +188,10 @@ impl Fleet {
                     error,
                 });
             }
-            if let Some(first) = entries.iter().position(|e| e.mission.vehicle_id == m.vehicle_id) {
+            if let Some(first) = entries
+                .iter()
+                .position(|e| e.mission.vehicle_id == m.vehicle_id)
+            {
                 return Err(SimError::DuplicateVehicle {
                     first,
                     second: index,
@@ -265,7 +271,7 @@ struct Flyer<'a> {
     ground_velocity: V3,
     passage: Passage,
     arrivals: Vec<f64>,
-    // Lipschitz caches: last exact query (position, value).
+    // Lipschitz caches: last exact query (position, value); infinitely far before the first.
     xt_at: [f64; 2],
     xt_val: f64,
     cl_at: [f64; 2],
@@ -277,7 +283,8 @@ struct Flyer<'a> {
     max_alt: f64,
     min_cl: f64,
     min_cl_t: Option<f64>,
-    min_sep2: f64,
+    /// Upper bound of the distance flown so far (Σ T·(vmax + |wind|₁)), for separation skipping.
+    odometer: f64,
     max_speed2: f64,
     min_speed2: f64,
     max_acc2: f64,
@@ -294,14 +301,18 @@ impl<'a> Flyer<'a> {
         let wind = WindState::new(&config.wind, dt, &mut rng);
         let pts = entry.route.points();
         let start = pts.first().copied().unwrap_or([0.0; 3]);
-        let heading = pts
-            .iter()
-            .find(|p| norm(sub(**p, start)) > 1e-6)
-            .map_or([1.0, 0.0, 0.0], |p| {
-                let d = sub(*p, start);
-                scale(d, 1.0 / norm(d))
-            });
-        let speed0 = entry.mission.route.first().map_or(0.0, |w| f64::from(w.speed));
+        let heading =
+            pts.iter()
+                .find(|p| norm(sub(**p, start)) > 1e-6)
+                .map_or([1.0, 0.0, 0.0], |p| {
+                    let d = sub(*p, start);
+                    scale(d, 1.0 / norm(d))
+                });
+        let speed0 = entry
+            .mission
+            .route
+            .first()
+            .map_or(0.0, |w| f64::from(w.speed));
         let truth = VehicleState::new(start, scale(heading, speed0), heading, &entry.limits);
         let autopilot = Box::new(Autopilot::new((*entry.mission).clone()));
         let state = autopilot.state();
@@ -322,9 +333,9 @@ impl<'a> Flyer<'a> {
             ground_velocity: [0.0; 3],
             passage: Passage::default(),
             arrivals: vec![f64::NAN; pts.len()],
-            xt_at: [f64::NAN; 2],
+            xt_at: [f64::INFINITY; 2],
             xt_val: 0.0,
-            cl_at: [f64::NAN; 2],
+            cl_at: [f64::INFINITY; 2],
             cl_val: cap,
             max_xt: 0.0,
             max_xt_t: 0.0,
@@ -332,7 +343,7 @@ impl<'a> Flyer<'a> {
             max_alt: 0.0,
             min_cl: cap,
             min_cl_t: None,
-            min_sep2: f64::INFINITY,
+            odometer: 0.0,
             max_speed2: 0.0,
             min_speed2: f64::INFINITY,
             max_acc2: 0.0,
@@ -354,11 +365,22 @@ impl<'a> Flyer<'a> {
 
     /// Core step, metrics at `t`, then integration to `t + dt`.
     #[inline]
-    fn tick(&mut self, t: f64, dt: f64, neighbours: &[NeighbourReport], config: &SimConfig, world: &World) {
+    fn tick(
+        &mut self,
+        t: f64,
+        dt: f64,
+        neighbours: &[NeighbourReport],
+        config: &SimConfig,
+        world: &World,
+    ) {
         let e = self.gps.error();
         let p = self.truth.position;
         self.estimate = [p[0] + e[0], p[1] + e[1], p[2] + e[2]];
-        let velocity = if self.airborne { self.ground_velocity } else { [0.0; 3] };
+        let velocity = if self.airborne {
+            self.ground_velocity
+        } else {
+            [0.0; 3]
+        };
         let mut input = StepInput::new(t as f32, to_f32(self.estimate), to_f32(velocity));
         input.neighbours = neighbours;
         input.blob = &self.entry.blob;
@@ -390,17 +412,34 @@ impl<'a> Flyer<'a> {
             self.launch_t = Some(t);
             self.ground_velocity = self.truth.ground_velocity(self.wind.wind(&config.wind));
         }
-        let following = matches!(out.state, FlightState::Follow | FlightState::Hold | FlightState::Fallback);
+        let following = matches!(
+            out.state,
+            FlightState::Follow | FlightState::Hold | FlightState::Fallback
+        );
         self.sample(t, &out.reference, following, world);
 
         let wind = self.wind.wind(&config.wind);
-        self.truth.step(from_f32(out.velocity_setpoint), wind, dt, &self.entry.limits);
+        self.truth.step(
+            from_f32(out.velocity_setpoint),
+            wind,
+            dt,
+            &self.entry.limits,
+        );
+        // |v_air| ≤ vmax and |w|₂ ≤ |w|₁ bound this step's displacement.
+        self.odometer +=
+            dt * (self.entry.limits.vmax + wind[0].abs() + wind[1].abs() + wind[2].abs());
         let acc2 = dot(self.truth.last_acceleration, self.truth.last_acceleration);
         self.max_acc2 = self.max_acc2.max(acc2);
         let s2 = dot(self.truth.air_velocity, self.truth.air_velocity);
         self.max_speed2 = self.max_speed2.max(s2);
         self.min_speed2 = self.min_speed2.min(s2);
-        self.wind.step(&config.wind, t + dt, dt, self.ground_velocity, &mut self.rng);
+        self.wind.step(
+            &config.wind,
+            t + dt,
+            dt,
+            self.ground_velocity,
+            &mut self.rng,
+        );
         self.ground_velocity = self.truth.ground_velocity(self.wind.wind(&config.wind));
         self.gps.step(&mut self.rng);
     }
@@ -417,9 +456,11 @@ impl<'a> Flyer<'a> {
         self.max_gps2 = self.max_gps2.max(e[0] * e[0] + e[1] * e[1]);
 
         if following {
-            // Upper bound of the distance to the route since the last exact query.
-            let moved = (pxy[0] - self.xt_at[0]).hypot(pxy[1] - self.xt_at[1]);
-            if !(self.xt_val + moved <= self.max_xt) {
+            // The distance to the route is 1-Lipschitz: since the last exact query it is at most
+            // `xt_val + moved`, so query only when that could exceed the running maximum.
+            let (dx, dy) = (pxy[0] - self.xt_at[0], pxy[1] - self.xt_at[1]);
+            let slack = self.max_xt - self.xt_val;
+            if slack < 0.0 || dx * dx + dy * dy > slack * slack {
                 let v = self.entry.route.cross_track(p);
                 self.xt_at = pxy;
                 self.xt_val = v;
@@ -429,8 +470,10 @@ impl<'a> Flyer<'a> {
                 }
             }
         }
-        let moved = (pxy[0] - self.cl_at[0]).hypot(pxy[1] - self.cl_at[1]);
-        if !(self.cl_val - moved >= self.min_cl) {
+        // Likewise the clearance is at least `cl_val − moved`.
+        let (dx, dy) = (pxy[0] - self.cl_at[0], pxy[1] - self.cl_at[1]);
+        let slack = self.cl_val - self.min_cl;
+        if dx * dx + dy * dy > slack * slack || self.min_cl_t.is_none() {
             let v = world.clearance(pxy);
             self.cl_at = pxy;
             self.cl_val = v;
@@ -439,7 +482,8 @@ impl<'a> Flyer<'a> {
                 self.min_cl_t = Some(t);
             }
         }
-        self.passage.update(&self.entry.route, p, t, &mut self.arrivals);
+        self.passage
+            .update(&self.entry.route, p, t, &mut self.arrivals);
     }
 
     fn count_alarms(&mut self, a: &sortie_core::autopilot::Alarms, t: f64) {
@@ -463,7 +507,7 @@ impl<'a> Flyer<'a> {
         }
     }
 
-    fn finish(mut self, end_t: f64, world: &World) -> VehicleMetrics {
+    fn finish(mut self, end_t: f64, min_sep2: f64, world: &World) -> VehicleMetrics {
         let arrivals: Vec<Option<f64>> = self
             .arrivals
             .iter()
@@ -492,7 +536,7 @@ impl<'a> Flyer<'a> {
             min_clearance_t: self.min_cl_t,
             clearance_cap: world.cap(),
             touched_obstacle: self.min_cl <= 0.0,
-            min_separation: self.min_sep2.is_finite().then(|| self.min_sep2.sqrt()),
+            min_separation: min_sep2.is_finite().then(|| min_sep2.sqrt()),
             arrival_errors: arrivals,
             max_abs_arrival_error: max_abs,
             waypoints_reached: reached,
@@ -524,8 +568,15 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
     let steps_max = (end / dt).ceil().max(0.0) as u64 + 1;
     let mut reports: Vec<NeighbourReport> = Vec::with_capacity(n);
     let mut slot_of: Vec<usize> = vec![usize::MAX; n];
-    let mut min_sep2 = f64::INFINITY;
-    let mut min_pair = None;
+    // Compact per-tick copies for the pair loop, and per pair (distance, odometer sum) at its
+    // last exact check.
+    let mut pos: Vec<V3> = vec![[0.0; 3]; n];
+    let mut airborne: Vec<bool> = vec![false; n];
+    let mut odometer: Vec<f64> = vec![0.0; n];
+    let mut min_sep2: Vec<f64> = vec![f64::INFINITY; n];
+    let mut pairs: Vec<(f64, f64)> = vec![(f64::NEG_INFINITY, 0.0); n * n.saturating_sub(1) / 2];
+    let mut fleet_min2 = f64::INFINITY;
+    let mut min_pair: Option<(usize, usize)> = None;
     let mut min_sep_t = None;
     let mut vehicle_steps = 0u64;
     let mut t = 0.0;
@@ -562,39 +613,57 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
             break;
         }
         // Separation of the airborne pairs, sampled on the integrated positions (time t + T).
+        for (i, f) in flyers.iter().enumerate() {
+            pos[i] = f.truth.position;
+            airborne[i] = f.airborne;
+            odometer[i] = f.odometer;
+        }
+        let mut p = 0;
         for i in 0..n {
-            if !flyers[i].airborne {
-                continue;
-            }
             for j in (i + 1)..n {
-                if !flyers[j].airborne {
+                let pair = &mut pairs[p];
+                p += 1;
+                if !(airborne[i] && airborne[j]) {
+                    pair.0 = f64::NEG_INFINITY; // force an exact check once both fly
                     continue;
                 }
-                let d = sub(flyers[i].truth.position, flyers[j].truth.position);
+                // Since the last exact check the distance shrank by at most the two odometers'
+                // advance: skip while that bound keeps both vehicles' minima unchanged.
+                let bound = pair.0 - (odometer[i] + odometer[j] - pair.1);
+                if bound > 0.0 && bound * bound >= min_sep2[i].max(min_sep2[j]) {
+                    continue;
+                }
+                let d = sub(pos[i], pos[j]);
                 let d2 = dot(d, d);
-                if d2 < flyers[i].min_sep2 {
-                    flyers[i].min_sep2 = d2;
+                *pair = (d2.sqrt(), odometer[i] + odometer[j]);
+                if d2 < min_sep2[i] {
+                    min_sep2[i] = d2;
                 }
-                if d2 < flyers[j].min_sep2 {
-                    flyers[j].min_sep2 = d2;
+                if d2 < min_sep2[j] {
+                    min_sep2[j] = d2;
                 }
-                if d2 < min_sep2 {
-                    min_sep2 = d2;
-                    min_pair = Some((flyers[i].entry.mission.vehicle_id, flyers[j].entry.mission.vehicle_id));
+                if d2 < fleet_min2 {
+                    fleet_min2 = d2;
+                    min_pair = Some((i, j));
                     min_sep_t = Some(t + dt);
                 }
             }
         }
         k += 1;
     }
-    let vehicles = flyers.into_iter().map(|f| f.finish(t, world)).collect();
+    let ids: Vec<u8> = flyers.iter().map(|f| f.entry.mission.vehicle_id).collect();
+    let vehicles = flyers
+        .into_iter()
+        .zip(&min_sep2)
+        .map(|(f, &s2)| f.finish(t, s2, world))
+        .collect();
     FleetMetrics {
         seed: config.seed,
         duration: t,
         vehicle_steps,
         vehicles,
-        min_separation: min_sep2.is_finite().then(|| min_sep2.sqrt()),
-        min_separation_pair: min_pair,
+        min_separation: fleet_min2.is_finite().then(|| fleet_min2.sqrt()),
+        min_separation_pair: min_pair.map(|(i, j)| (ids[i], ids[j])),
         min_separation_t: min_sep_t,
     }
 }

@@ -9,7 +9,8 @@
 //! fixes are correlated over `τ`, as a real receiver's are. The vertical axis uses
 //! `σ_z = vertical_ratio · σ`.
 //!
-//! The estimate the core receives is `truth + error`.
+//! The receiver delivers a fix every `fix_period` (10 Hz by default); the error is held between
+//! fixes. The estimate the core receives is `truth + error`.
 
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -30,16 +31,21 @@ pub struct GpsConfig {
     pub correlation_time: f64,
     /// Vertical standard deviation as a multiple of the horizontal per-axis one.
     pub vertical_ratio: f64,
+    /// Time between fixes, s: the error is held between fixes (a receiver's 5–10 Hz rate);
+    /// zero or less updates it every control period.
+    pub fix_period: f64,
 }
 
 impl Default for GpsConfig {
-    /// The paper's CEP of 2 m; half the variance as bias, 30 s correlation, vertical 1.5× worse.
+    /// The paper's CEP of 2 m; half the variance as bias, 30 s correlation, vertical 1.5× worse,
+    /// fixes at 10 Hz.
     fn default() -> Self {
         Self {
             cep: 2.0,
             bias_fraction: 0.5,
             correlation_time: 30.0,
             vertical_ratio: 1.5,
+            fix_period: 0.1,
         }
     }
 }
@@ -51,6 +57,7 @@ impl GpsConfig {
         bias_fraction: 0.5,
         correlation_time: 30.0,
         vertical_ratio: 1.5,
+        fix_period: 0.1,
     };
 
     /// Horizontal per-axis standard deviation `σ = CEP / 1.1774`.
@@ -68,6 +75,9 @@ pub struct GpsError {
     phi: f64,
     /// Per-axis innovation standard deviations `√(1−φ²) σ_n`.
     drive: V3,
+    /// Control periods per fix, and periods left until the next one.
+    steps_per_fix: u32,
+    countdown: u32,
     enabled: bool,
 }
 
@@ -81,8 +91,14 @@ impl GpsError {
         let mut bias = [0.0; 3];
         let mut noise = [0.0; 3];
         let mut drive = [0.0; 3];
+        let steps_per_fix = if config.fix_period > dt {
+            (config.fix_period / dt).round().max(1.0) as u32
+        } else {
+            1
+        };
+        let fix_dt = dt * f64::from(steps_per_fix);
         let phi = if config.correlation_time > 0.0 {
-            (-dt / config.correlation_time).exp()
+            (-fix_dt / config.correlation_time).exp()
         } else {
             0.0
         };
@@ -100,6 +116,8 @@ impl GpsError {
             noise,
             phi,
             drive,
+            steps_per_fix,
+            countdown: steps_per_fix,
             enabled,
         }
     }
@@ -114,12 +132,17 @@ impl GpsError {
         ]
     }
 
-    /// Advances the correlated noise by one period.
+    /// Advances by one control period (a new fix every `steps_per_fix` periods).
     #[inline]
     pub fn step<R: Rng>(&mut self, rng: &mut R) {
         if !self.enabled {
             return;
         }
+        self.countdown -= 1;
+        if self.countdown > 0 {
+            return;
+        }
+        self.countdown = self.steps_per_fix;
         for i in 0..3 {
             let w: f64 = rng.sample(StandardNormal);
             self.noise[i] = self.phi * self.noise[i] + self.drive[i] * w;

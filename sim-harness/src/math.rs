@@ -37,7 +37,7 @@ pub fn norm(a: V3) -> f64 {
 /// Horizontal length `|(a.x, a.y)|`.
 #[inline]
 pub fn norm_xy(a: V3) -> f64 {
-    a[0].hypot(a[1])
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
 /// Widens an `f32` triple (the core's type) to the sim's `f64`.

@@ -112,7 +112,10 @@ pub struct FleetMetrics {
 impl FleetMetrics {
     /// Largest cross-track error over the fleet, m.
     pub fn max_cross_track(&self) -> f64 {
-        self.vehicles.iter().map(|v| v.max_cross_track).fold(0.0, f64::max)
+        self.vehicles
+            .iter()
+            .map(|v| v.max_cross_track)
+            .fold(0.0, f64::max)
     }
 
     /// Smallest obstacle clearance over the fleet, m.

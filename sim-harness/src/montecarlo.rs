@@ -120,7 +120,13 @@ pub struct Campaign {
 
 /// Runs `runs` flights of `fleet` (run `i` uses seed [`run_seed`]`(base_seed, i)`; every other
 /// setting from `config`) on the current rayon pool, and aggregates them.
-pub fn monte_carlo(fleet: &Fleet, world: &World, config: &SimConfig, runs: u64, base_seed: u64) -> Campaign {
+pub fn monte_carlo(
+    fleet: &Fleet,
+    world: &World,
+    config: &SimConfig,
+    runs: u64,
+    base_seed: u64,
+) -> Campaign {
     let summaries: Vec<RunSummary> = (0..runs)
         .into_par_iter()
         .map(|i| {
@@ -135,14 +141,20 @@ pub fn monte_carlo(fleet: &Fleet, world: &World, config: &SimConfig, runs: u64, 
 }
 
 fn aggregate(base_seed: u64, runs: Vec<RunSummary>) -> Campaign {
-    let worst_cross_track = runs
-        .iter()
-        .copied()
-        .reduce(|a, b| if b.max_cross_track > a.max_cross_track { b } else { a });
-    let worst_clearance = runs
-        .iter()
-        .copied()
-        .reduce(|a, b| if b.min_clearance < a.min_clearance { b } else { a });
+    let worst_cross_track = runs.iter().copied().reduce(|a, b| {
+        if b.max_cross_track > a.max_cross_track {
+            b
+        } else {
+            a
+        }
+    });
+    let worst_clearance = runs.iter().copied().reduce(|a, b| {
+        if b.min_clearance < a.min_clearance {
+            b
+        } else {
+            a
+        }
+    });
     Campaign {
         base_seed,
         max_cross_track: Stats::of(runs.iter().map(|r| r.max_cross_track)),
@@ -165,7 +177,10 @@ mod tests {
     #[test]
     fn stats_nearest_rank() {
         let s = Stats::of((1..=100).map(f64::from)).unwrap();
-        assert_eq!((s.min, s.p50, s.p95, s.p99, s.max), (1.0, 50.0, 95.0, 99.0, 100.0));
+        assert_eq!(
+            (s.min, s.p50, s.p95, s.p99, s.max),
+            (1.0, 50.0, 95.0, 99.0, 100.0)
+        );
         assert!((s.mean - 50.5).abs() < 1e-12);
         assert!(Stats::of([f64::NAN]).is_none());
     }

@@ -5,7 +5,7 @@
 //! The planner builds real missions; this exists so the harness can be exercised (and the tracker
 //! checked) on routes whose geometry is known exactly.
 
-use sortie_core::mission::{self, ErrorBudget, Mission, VehicleProfile, ValidationError, Waypoint};
+use sortie_core::mission::{self, ErrorBudget, Mission, ValidationError, VehicleProfile, Waypoint};
 
 /// Turns sharper than this (radians) slow the vehicle to `vmin`; gentler ones are flown through.
 pub const STRAIGHT_THROUGH: f32 = 0.1745; // 10°
@@ -46,11 +46,19 @@ fn turn_angle(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> f32 {
 /// Timed waypoints along `corners` starting at time `t0`: the vehicle is at `vmin` at the start,
 /// the end and every turn sharper than [`STRAIGHT_THROUGH`], and accelerates / decelerates at
 /// `amax` up to `vmax` in between (extra waypoints mark where the acceleration changes).
-pub fn timed_route(corners: &[[f32; 3]], profile: &VehicleProfile, half_width: f32, t0: f32) -> Vec<Waypoint> {
+pub fn timed_route(
+    corners: &[[f32; 3]],
+    profile: &VehicleProfile,
+    half_width: f32,
+    t0: f32,
+) -> Vec<Waypoint> {
     let (vmin, vmax, amax) = (profile.vmin, profile.vmax, profile.amax);
     let n = corners.len();
     let corner_speed = |i: usize| -> f32 {
-        if i == 0 || i + 1 >= n || turn_angle(corners[i - 1], corners[i], corners[i + 1]) > STRAIGHT_THROUGH {
+        if i == 0
+            || i + 1 >= n
+            || turn_angle(corners[i - 1], corners[i], corners[i + 1]) > STRAIGHT_THROUGH
+        {
             vmin
         } else {
             vmax
@@ -76,7 +84,13 @@ pub fn timed_route(corners: &[[f32; 3]], profile: &VehicleProfile, half_width: f
         if len < 1e-3 {
             continue;
         }
-        let at = |s: f32| [a[0] + d[0] * s / len, a[1] + d[1] * s / len, a[2] + d[2] * s / len];
+        let at = |s: f32| {
+            [
+                a[0] + d[0] * s / len,
+                a[1] + d[1] * s / len,
+                a[2] + d[2] * s / len,
+            ]
+        };
         let (va, vb) = (corner_speed(i), corner_speed(i + 1));
         let d1 = (vmax * vmax - va * va) / (2.0 * amax);
         let d2 = (vmax * vmax - vb * vb) / (2.0 * amax);
@@ -112,7 +126,12 @@ pub fn timed_route(corners: &[[f32; 3]], profile: &VehicleProfile, half_width: f
 
 /// A valid mission for vehicle `vehicle_id` of `fleet_size` flying `route` with `profile`, the
 /// paper's budget, one altitude layer at the profile's nominal altitude, default failsafes.
-pub fn mission(vehicle_id: u8, fleet_size: u8, profile: VehicleProfile, route: &[Waypoint]) -> Result<Mission, ScenarioError> {
+pub fn mission(
+    vehicle_id: u8,
+    fleet_size: u8,
+    profile: VehicleProfile,
+    route: &[Waypoint],
+) -> Result<Mission, ScenarioError> {
     let mut m = Mission {
         vehicle_id,
         fleet_size,
@@ -121,9 +140,14 @@ pub fn mission(vehicle_id: u8, fleet_size: u8, profile: VehicleProfile, route: &
         ..Mission::default()
     };
     for w in route {
-        m.route.push(*w).map_err(|_| ScenarioError::TooManyWaypoints)?;
+        m.route
+            .push(*w)
+            .map_err(|_| ScenarioError::TooManyWaypoints)?;
     }
-    m.layers.layers.push(profile.alt_nominal).map_err(|_| ScenarioError::TooManyWaypoints)?;
+    m.layers
+        .layers
+        .push(profile.alt_nominal)
+        .map_err(|_| ScenarioError::TooManyWaypoints)?;
     mission::validate::mission(&m).map_err(ScenarioError::Invalid)?;
     Ok(m)
 }
@@ -132,7 +156,13 @@ pub fn mission(vehicle_id: u8, fleet_size: u8, profile: VehicleProfile, route: &
 /// origin heading east, counter-clockwise, timed for `profile`.
 pub fn square(leg: f32, profile: &VehicleProfile, half_width: f32) -> Vec<Waypoint> {
     let z = profile.alt_nominal;
-    let c = [[0.0, 0.0, z], [leg, 0.0, z], [leg, leg, z], [0.0, leg, z], [0.0, 0.0, z]];
+    let c = [
+        [0.0, 0.0, z],
+        [leg, 0.0, z],
+        [leg, leg, z],
+        [0.0, leg, z],
+        [0.0, 0.0, z],
+    ];
     timed_route(&c, profile, half_width, 0.0)
 }
 

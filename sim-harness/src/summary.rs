@@ -41,9 +41,12 @@ impl RouteSummary {
             })
             .sum();
         let range = |f: fn(&Waypoint) -> f32| {
-            route.iter().map(f).fold(None, |acc: Option<(f32, f32)>, v| {
-                Some(acc.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
-            })
+            route
+                .iter()
+                .map(f)
+                .fold(None, |acc: Option<(f32, f32)>, v| {
+                    Some(acc.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
+                })
         };
         let (first, last) = (route.first().copied(), route.last().copied());
         let closed = match (first, last) {
@@ -180,7 +183,12 @@ pub fn summarize(m: &Mission, blob: &[u8]) -> MissionSummary {
         origin_lon_deg: f64::from(m.origin.lon_e7) * 1e-7,
         origin_alt_m: m.origin.alt_m,
         profile: m.profile,
-        budget: [m.budget.e_map, m.budget.e_pos, m.budget.e_wind, m.budget.et1],
+        budget: [
+            m.budget.e_map,
+            m.budget.e_pos,
+            m.budget.e_wind,
+            m.budget.et1,
+        ],
         route: RouteSummary::of(&m.route),
         launch: format!("{:?}", m.launch),
         layers: m.layers.layers.iter().copied().collect(),
@@ -189,12 +197,7 @@ pub fn summarize(m: &Mission, blob: &[u8]) -> MissionSummary {
         roadmap_nodes: m.roadmap.nodes.len(),
         roadmap_edges: m.roadmap.edges.len(),
         base_node: m.roadmap.base,
-        min_edge_clearance: m
-            .roadmap
-            .edges
-            .iter()
-            .map(|e| e.clearance)
-            .reduce(f32::min),
+        min_edge_clearance: m.roadmap.edges.iter().map(|e| e.clearance).reduce(f32::min),
         neighbours,
         failsafe: m.failsafe,
         contingencies,

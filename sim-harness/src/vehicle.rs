@@ -100,11 +100,15 @@ impl VehicleState {
         self.position = add(self.position, scale(add(v, wind), dt));
 
         let mut a = scale(sub(command, v), 1.0 / limits.tau_v);
-        let an = norm(a);
-        if an > limits.amax {
-            a = scale(a, limits.amax / an);
+        let an2 = dot(a, a);
+        if an2 > limits.amax * limits.amax {
+            a = scale(a, limits.amax / an2.sqrt());
         }
-        if !limits.hover {
+        let mut v_new = add(v, scale(a, dt));
+        let s2 = dot(v_new, v_new);
+        if !limits.hover && s2 < limits.vmin * limits.vmin {
+            // Too slow: raise the along-velocity component of `a` just enough (this shortens
+            // `a`, so |a| ≤ amax still holds) that the speed stays at vmin.
             let speed = norm(v);
             if speed > 1e-12 {
                 let u = scale(v, 1.0 / speed);
@@ -113,12 +117,12 @@ impl VehicleState {
                 if a_par < floor {
                     a = add(a, scale(u, floor - a_par));
                 }
+                v_new = add(v, scale(a, dt));
             }
         }
-        let mut v_new = add(v, scale(a, dt));
-        let s_new = norm(v_new);
-        if s_new > limits.vmax {
-            v_new = scale(v_new, limits.vmax / s_new);
+        let s2 = dot(v_new, v_new);
+        if s2 > limits.vmax * limits.vmax {
+            v_new = scale(v_new, limits.vmax / s2.sqrt());
         }
         self.last_acceleration = scale(sub(v_new, v), 1.0 / dt);
         self.air_velocity = v_new;

@@ -193,12 +193,8 @@ impl WindState {
         ground_velocity: V3,
         rng: &mut R,
     ) {
-        let h = norm_xy(ground_velocity);
-        if h > 1e-6 {
-            self.track = [ground_velocity[0] / h, ground_velocity[1] / h];
-        }
         if let Some(g) = &config.gust {
-            self.step_gust(g, t, dt, rng);
+            self.step_gust(g, t, dt, ground_velocity, rng);
         }
         if config.turbulence.is_some() {
             for i in 0..3 {
@@ -209,13 +205,20 @@ impl WindState {
         }
     }
 
-    fn step_gust<R: Rng>(&mut self, g: &GustConfig, t: f64, dt: f64, rng: &mut R) {
+    fn step_gust<R: Rng>(
+        &mut self,
+        g: &GustConfig,
+        t: f64,
+        dt: f64,
+        ground_velocity: V3,
+        rng: &mut R,
+    ) {
         if t >= self.next_onset {
             self.gust_sign = match g.side {
                 GustSide::Left => 1.0,
                 GustSide::Right => -1.0,
                 GustSide::Alternate => {
-                    if self.onsets % 2 == 0 {
+                    if self.onsets.is_multiple_of(2) {
                         1.0
                     } else {
                         -1.0
@@ -238,13 +241,17 @@ impl WindState {
             };
         }
         if t <= self.gust_until {
+            let h = norm_xy(ground_velocity);
+            if h > 1e-6 {
+                self.track = [ground_velocity[0] / h, ground_velocity[1] / h];
+            }
             // Left normal of the track, (−y, x).
             let k = g.accel * dt * self.gust_sign;
             self.gust_wind[0] -= k * self.track[1];
             self.gust_wind[1] += k * self.track[0];
-        } else {
+        } else if self.gust_wind[0] != 0.0 || self.gust_wind[1] != 0.0 {
             let m = norm_xy(self.gust_wind);
-            if m > 0.0 {
+            {
                 let f = (m - g.accel * dt).max(0.0) / m;
                 self.gust_wind[0] *= f;
                 self.gust_wind[1] *= f;

@@ -101,7 +101,10 @@ impl World {
         let mut segs = Vec::new();
         for (oi, ob) in obstacles.iter().enumerate() {
             for (ri, ring) in ob.rings.iter().enumerate() {
-                if let Some(pi) = ring.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+                if let Some(pi) = ring
+                    .iter()
+                    .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+                {
                     return Err(WorldError::NonFinite {
                         obstacle: oi,
                         ring: ri,
@@ -157,7 +160,11 @@ mod tests {
 
     #[test]
     fn clearance_signs() {
-        let w = World::new(vec![Obstacle::rectangle(0.0, 0.0, 10.0, 10.0)], WorldOptions::default()).unwrap();
+        let w = World::new(
+            vec![Obstacle::rectangle(0.0, 0.0, 10.0, 10.0)],
+            WorldOptions::default(),
+        )
+        .unwrap();
         assert!((w.clearance([15.0, 5.0]) - 5.0).abs() < 1e-12);
         assert!((w.clearance([5.0, 4.0]) + 4.0).abs() < 1e-12);
         assert_eq!(w.clearance([500.0, 5.0]), 50.0);
@@ -166,13 +173,26 @@ mod tests {
     #[test]
     fn bad_rings_are_named() {
         let e = World::new(
-            vec![Obstacle::rectangle(0.0, 0.0, 1.0, 1.0), Obstacle::polygon(vec![[0.0, 0.0], [1.0, 1.0]])],
+            vec![
+                Obstacle::rectangle(0.0, 0.0, 1.0, 1.0),
+                Obstacle::polygon(vec![[0.0, 0.0], [1.0, 1.0]]),
+            ],
             WorldOptions::default(),
         )
         .unwrap_err();
-        assert_eq!(e, WorldError::DegenerateRing { obstacle: 1, ring: 0 });
+        assert_eq!(
+            e,
+            WorldError::DegenerateRing {
+                obstacle: 1,
+                ring: 0
+            }
+        );
         let e = World::new(
-            vec![Obstacle::polygon(vec![[0.0, 0.0], [f64::NAN, 1.0], [1.0, 0.0]])],
+            vec![Obstacle::polygon(vec![
+                [0.0, 0.0],
+                [f64::NAN, 1.0],
+                [1.0, 0.0],
+            ])],
             WorldOptions::default(),
         )
         .unwrap_err();
