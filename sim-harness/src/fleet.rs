@@ -48,6 +48,9 @@ pub struct SimConfig {
     pub extra_time: f64,
     /// Cross-track errors beyond this are reported as this value, m.
     pub cross_track_cap: f64,
+    /// Skip distance queries that a Lipschitz bound proves cannot change an extremum (the
+    /// result is identical; `false` queries every step, to verify exactly that).
+    pub skip_bounds: bool,
 }
 
 impl Default for SimConfig {
@@ -59,6 +62,7 @@ impl Default for SimConfig {
             gps: GpsConfig::default(),
             extra_time: 60.0,
             cross_track_cap: 50.0,
+            skip_bounds: true,
         }
     }
 }
@@ -398,6 +402,15 @@ impl<'a> Flyer<'a> {
         match out.state {
             FlightState::PreFlight => return,
             FlightState::Rejected | FlightState::Done => {
+                if out.state == FlightState::Done && self.stop_t.is_none() {
+                    // The core judged the route complete: its last waypoint is reached now.
+                    let times = self.entry.route.times();
+                    if let (Some(slot), Some(tp)) = (self.arrivals.last_mut(), times.last())
+                        && slot.is_nan()
+                    {
+                        *slot = t - tp;
+                    }
+                }
                 self.airborne = false;
                 self.stopped = true;
                 if self.stop_t.is_none() {
@@ -416,7 +429,7 @@ impl<'a> Flyer<'a> {
             out.state,
             FlightState::Follow | FlightState::Hold | FlightState::Fallback
         );
-        self.sample(t, &out.reference, following, world);
+        self.sample(t, &out.reference, following, config.skip_bounds, world);
 
         let wind = self.wind.wind(&config.wind);
         self.truth.step(
@@ -445,7 +458,7 @@ impl<'a> Flyer<'a> {
     }
 
     #[inline]
-    fn sample(&mut self, t: f64, reference: &[f32; 3], following: bool, world: &World) {
+    fn sample(&mut self, t: f64, reference: &[f32; 3], following: bool, skip: bool, world: &World) {
         let p = self.truth.position;
         let pxy = [p[0], p[1]];
         let r = from_f32(*reference);
@@ -460,7 +473,7 @@ impl<'a> Flyer<'a> {
             // `xt_val + moved`, so query only when that could exceed the running maximum.
             let (dx, dy) = (pxy[0] - self.xt_at[0], pxy[1] - self.xt_at[1]);
             let slack = self.max_xt - self.xt_val;
-            if slack < 0.0 || dx * dx + dy * dy > slack * slack {
+            if !skip || slack < 0.0 || dx * dx + dy * dy > slack * slack {
                 let v = self.entry.route.cross_track(p);
                 self.xt_at = pxy;
                 self.xt_val = v;
@@ -473,7 +486,7 @@ impl<'a> Flyer<'a> {
         // Likewise the clearance is at least `cl_val − moved`.
         let (dx, dy) = (pxy[0] - self.cl_at[0], pxy[1] - self.cl_at[1]);
         let slack = self.cl_val - self.min_cl;
-        if dx * dx + dy * dy > slack * slack || self.min_cl_t.is_none() {
+        if !skip || dx * dx + dy * dy > slack * slack || self.min_cl_t.is_none() {
             let v = world.clearance(pxy);
             self.cl_at = pxy;
             self.cl_val = v;
@@ -630,7 +643,10 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
                 // Since the last exact check the distance shrank by at most the two odometers'
                 // advance: skip while that bound keeps both vehicles' minima unchanged.
                 let bound = pair.0 - (odometer[i] + odometer[j] - pair.1);
-                if bound > 0.0 && bound * bound >= min_sep2[i].max(min_sep2[j]) {
+                if config.skip_bounds
+                    && bound > 0.0
+                    && bound * bound >= min_sep2[i].max(min_sep2[j])
+                {
                     continue;
                 }
                 let d = sub(pos[i], pos[j]);

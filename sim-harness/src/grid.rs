@@ -10,9 +10,12 @@
 //! from everything).
 //!
 //! Inside tests (closed rings, even–odd per owner, so holes work): each cell also stores the
-//! owners whose rings contain its centre (scanline fill at build time). A point `p` is inside
-//! owner `o` iff the centre is, XOR the segment `c → p` crosses an odd number of `o`'s edges; the
-//! edges that can cross it intersect the cell, so they are all in the cell's list.
+//! owners whose rings contain its *anchor* (scanline fill at build time). A point `p` is inside
+//! owner `o` iff the anchor is, XOR the segment `anchor → p` crosses an odd number of `o`'s edges;
+//! the edges that can cross it intersect the cell, so they are all in the cell's list. The anchor
+//! is the centre nudged by an irrational-looking fraction of the cell, so it does not sit on the
+//! edges of rectilinear data snapped to round coordinates (an anchor on an edge would make the
+//! scanline and the crossing test disagree).
 //!
 //! Building costs one pass per segment over the cells within `cap` of it; a query is a scan of a
 //! short list with no allocation.
@@ -32,6 +35,9 @@ pub struct Segment {
 
 /// Upper bound on the number of cells; the cell size grows to respect it.
 pub const MAX_CELLS: usize = 1 << 22;
+
+/// Offset of a cell's anchor from its centre, as fractions of the cell size.
+const ANCHOR: [f64; 2] = [0.137_281_828_459, 0.089_141_421_356];
 
 /// Segment buckets on a uniform grid.
 #[derive(Debug, Clone)]
@@ -119,6 +125,11 @@ impl SegmentGrid {
             self.origin[0] + (ix as f64 + 0.5) * self.cell,
             self.origin[1] + (iy as f64 + 0.5) * self.cell,
         ]
+    }
+
+    fn anchor(&self, ix: usize, iy: usize) -> [f64; 2] {
+        let c = self.center(ix, iy);
+        [c[0] + ANCHOR[0] * self.cell, c[1] + ANCHOR[1] * self.cell]
     }
 
     /// Inclusive cell index ranges whose centres lie within `r` of the segment's bounding box.
@@ -214,11 +225,14 @@ impl SegmentGrid {
                 end += 1;
             }
             let ring = &segs[start..end];
-            let iy0 = (((ylo - self.origin[1]) / self.cell - 0.5).floor().max(0.0)) as usize;
+            let yshift = 0.5 + ANCHOR[1];
+            let iy0 = (((ylo - self.origin[1]) / self.cell - yshift)
+                .floor()
+                .max(0.0)) as usize;
             let iy1 =
-                ((((yhi - self.origin[1]) / self.cell - 0.5).ceil()) as usize).min(self.ny - 1);
+                ((((yhi - self.origin[1]) / self.cell - yshift).ceil()) as usize).min(self.ny - 1);
             for iy in iy0..=iy1 {
-                let y = self.center(0, iy)[1];
+                let y = self.anchor(0, iy)[1];
                 xs.clear();
                 for s in ring {
                     if (s.a[1] > y) != (s.b[1] > y) {
@@ -227,12 +241,13 @@ impl SegmentGrid {
                     }
                 }
                 xs.sort_by(f64::total_cmp);
+                let xshift = 0.5 + ANCHOR[0];
                 for pair in xs.chunks_exact(2) {
-                    // Centres with x in [x0, x1) are inside.
-                    let ix0 = ((pair[0] - self.origin[0]) / self.cell - 0.5)
+                    // Anchors with x in [x0, x1) are inside.
+                    let ix0 = ((pair[0] - self.origin[0]) / self.cell - xshift)
                         .ceil()
                         .max(0.0) as usize;
-                    let ix1 = ((pair[1] - self.origin[0]) / self.cell - 0.5).ceil();
+                    let ix1 = ((pair[1] - self.origin[0]) / self.cell - xshift).ceil();
                     let ix1 = (ix1.max(0.0) as usize).min(self.nx);
                     for ix in ix0..ix1 {
                         per_cell[iy * self.nx + ix].push(owner);
@@ -269,7 +284,7 @@ impl SegmentGrid {
             }
             return best.sqrt();
         }
-        let center = self.center(ix, iy);
+        let anchor = self.anchor(ix, iy);
         let ins =
             &self.inside[self.inside_offsets[c] as usize..self.inside_offsets[c + 1] as usize];
         let mut inside = false;
@@ -281,18 +296,18 @@ impl SegmentGrid {
             while i < items.len() && items[i].owner == owner {
                 let s = &items[i];
                 best = best.min(dist2_point_segment(p, s.a, s.b));
-                parity ^= segments_cross(center, p, s.a, s.b);
+                parity ^= segments_cross(anchor, p, s.a, s.b);
                 i += 1;
             }
             while j < ins.len() && ins[j] < owner {
-                inside = true; // centre inside an owner with no edge near: p is inside too
+                inside = true; // anchor inside an owner with no edge near: p is inside too
                 j += 1;
             }
-            let center_in = j < ins.len() && ins[j] == owner;
-            if center_in {
+            let anchor_in = j < ins.len() && ins[j] == owner;
+            if anchor_in {
                 j += 1;
             }
-            inside |= parity != center_in;
+            inside |= parity != anchor_in;
         }
         inside |= j < ins.len();
         let d = best.sqrt();
@@ -403,6 +418,25 @@ mod tests {
         assert!((grid.signed_distance([53.0, 25.0]) - 3.0).abs() < 1e-12);
         assert_eq!(grid.signed_distance([25.0, 40.0]), 25.0);
         assert_eq!(grid.signed_distance([-500.0, 0.0]), 30.0);
+    }
+
+    /// Regression: cell centres falling exactly on a rectangle's edge (round coordinates, 4 m
+    /// cells) made the inside test disagree with the crossing count.
+    #[test]
+    fn centres_on_edges_do_not_flip_the_sign() {
+        let segs = ring(&[[20.0, 45.0], [30.0, 45.0], [30.0, 55.0], [20.0, 55.0]], 0);
+        let grid = SegmentGrid::new(&segs, true, 4.0, 50.0);
+        for i in 0..=1000 {
+            let x = 15.0 + f64::from(i) * 0.02;
+            for y in [44.0, 45.0, 48.0, 50.0, 53.0, 56.0] {
+                let want = brute_signed_distance(&segs, true, [x, y]);
+                let got = grid.signed_distance([x, y]);
+                assert!(
+                    (want - got).abs() < 1e-9,
+                    "at ({x}, {y}): grid {got}, brute {want}"
+                );
+            }
+        }
     }
 
     #[test]

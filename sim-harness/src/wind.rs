@@ -7,7 +7,8 @@
 //! `½ a_w D² = 1.25 m`. Here the gust is a wind velocity `w_g` that, from each onset, grows at
 //! `a_w` perpendicular to the vehicle's *current* horizontal ground track (so it stays
 //! perpendicular through turns) for `D` seconds, then decays back to zero at the same rate (a
-//! gust leaves no steady wind behind). Onsets start at `first_onset` and repeat every `period`.
+//! gust leaves no steady wind behind). Onsets start at `first_onset` and repeat every `period`;
+//! a period shorter than `2·D` lets gusts pile up into a growing wind.
 //!
 //! **Turbulence**: each axis is a first-order Gauss–Markov process with the Dryden longitudinal
 //! spectrum's correlation `φ = exp(−V T / L)` (the lateral and vertical Dryden filters are second
