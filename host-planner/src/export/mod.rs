@@ -1,1 +1,4 @@
-//! Exports: GeoJSON, KML, SVG figures.
+//! Exports: GeoJSON layers and SVG figures (KML lives with the plan exports).
+
+pub mod geojson;
+pub mod svg;

@@ -1,1 +1,385 @@
-//! Map ingest: GeoJSON, OSM XML/PBF → obstacles in local ENU metres.
+//! Map ingest: GeoJSON, OSM XML and OSM PBF building footprints → obstacles in local ENU metres.
+//!
+//! Coordinates are converted from WGS84 to a local east/north frame (see [`Frame`]) once here;
+//! exports convert back once. Invalid geometry is repaired where that is safe (closing an unclosed
+//! ring, re-unioning a self-crossing outline) and reported as a [`MapWarning`], or the feature is
+//! refused with its id (also a warning: a refused feature has no usable geometry).
+
+mod assemble;
+mod frame;
+mod geojson;
+mod osm;
+pub(crate) mod repair;
+
+pub use frame::Frame;
+
+use geo::Polygon;
+use serde_json::{Map, Value};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Default margin added around the obstacles' bounding box to make the mission area, metres.
+pub const DEFAULT_AREA_MARGIN_M: f64 = 40.0;
+
+/// One obstacle polygon in ENU metres, with the properties of the feature it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    /// Feature id (`way/123`, `relation/9`, the GeoJSON id, or `#index`); a multipolygon's parts
+    /// get `id#k`.
+    pub id: String,
+    /// The footprint, ENU metres, exterior counter-clockwise.
+    pub polygon: Polygon<f64>,
+    /// The feature's properties (OSM tags for OSM input).
+    pub properties: Map<String, Value>,
+}
+
+/// Something at ingest that was repaired or refused, naming the feature.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct MapWarning {
+    /// Feature id.
+    pub feature: String,
+    /// What was done.
+    pub message: String,
+}
+
+impl MapWarning {
+    pub(crate) fn new(feature: &str, message: impl Into<String>) -> Self {
+        MapWarning {
+            feature: feature.to_string(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for MapWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "feature {}: {}", self.feature, self.message)
+    }
+}
+
+/// A loaded map: obstacles and the mission area in one local frame.
+#[derive(Debug, Clone)]
+pub struct MapData {
+    /// The local frame (origin = mission-area centre).
+    pub frame: Frame,
+    /// Obstacles, ENU metres.
+    pub obstacles: Vec<Obstacle>,
+    /// Mission area `[west, south, east, north]`, ENU metres.
+    pub area: [f64; 4],
+    /// Repairs and refusals, in input order.
+    pub warnings: Vec<MapWarning>,
+}
+
+/// Why a map could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum MapError {
+    /// The file could not be read.
+    #[error("cannot read map {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The extension is not one of `.geojson`, `.json`, `.osm`, `.osm.pbf`.
+    #[error("map {path}: unknown format (expected .geojson, .json, .osm or .osm.pbf)")]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The content does not parse as the format its extension says.
+    #[error("map {path}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong and where.
+        message: String,
+    },
+    /// No usable polygon obstacle in the file (or in the given area).
+    #[error("map {path}: no polygon obstacles{detail}")]
+    NoPolygons {
+        /// The file.
+        path: PathBuf,
+        /// Extra detail (how many features were refused).
+        detail: String,
+    },
+    /// The `--area` given is not `W,S,E,N` with W < E and S < N inside WGS84 ranges.
+    #[error("bad mission area {0:?}: expected W,S,E,N in degrees with W < E and S < N")]
+    BadArea([f64; 4]),
+}
+
+/// Raw lon/lat polygon as read: exterior ring and holes, possibly unclosed or invalid.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct RawPolygon {
+    pub exterior: Vec<[f64; 2]>,
+    pub holes: Vec<Vec<[f64; 2]>>,
+}
+
+/// Raw feature as read.
+#[derive(Debug, Clone)]
+pub(crate) struct RawFeature {
+    pub id: String,
+    pub polygons: Vec<RawPolygon>,
+    pub properties: Map<String, Value>,
+}
+
+/// How to load a map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadOptions {
+    /// Mission area `[W, S, E, N]` in degrees; `None` = the obstacles' bounding box grown by
+    /// `margin_m`.
+    pub area_lonlat: Option<[f64; 4]>,
+    /// Margin around the obstacles' bounding box, metres.
+    pub margin_m: f64,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            area_lonlat: None,
+            margin_m: DEFAULT_AREA_MARGIN_M,
+        }
+    }
+}
+
+/// Loads a map with the default area (bounding box + [`DEFAULT_AREA_MARGIN_M`]).
+pub fn load(path: &Path) -> Result<MapData, MapError> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// Loads a map, dispatching on the extension (`.geojson`/`.json`, `.osm`, `.osm.pbf`).
+pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<MapData, MapError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let parse_err = |message: String| MapError::Parse {
+        path: path.to_path_buf(),
+        message,
+    };
+    let read_text = || {
+        std::fs::read_to_string(path).map_err(|source| MapError::Read {
+            path: path.to_path_buf(),
+            source,
+        })
+    };
+    let (features, warnings) = if name.ends_with(".geojson") || name.ends_with(".json") {
+        geojson::read(&read_text()?).map_err(parse_err)?
+    } else if name.ends_with(".osm.pbf") || name.ends_with(".pbf") {
+        if !path.exists() {
+            return Err(MapError::Read {
+                path: path.to_path_buf(),
+                source: std::io::Error::from(std::io::ErrorKind::NotFound),
+            });
+        }
+        assemble::buildings(&osm::read_pbf(path).map_err(parse_err)?)
+    } else if name.ends_with(".osm") || name.ends_with(".xml") {
+        assemble::buildings(&osm::read_xml(&read_text()?).map_err(parse_err)?)
+    } else {
+        return Err(MapError::UnknownFormat {
+            path: path.to_path_buf(),
+        });
+    };
+    from_features(path, features, warnings, opts)
+}
+
+fn from_features(
+    path: &Path,
+    features: Vec<RawFeature>,
+    mut warnings: Vec<MapWarning>,
+    opts: &LoadOptions,
+) -> Result<MapData, MapError> {
+    let n_features = features.len();
+    // Frame origin: the mission-area centre (given, or the lon/lat bounding box centre).
+    let lonlat_bbox = match opts.area_lonlat {
+        Some(a) => {
+            let ok = a.iter().all(|v| v.is_finite())
+                && a[0] < a[2]
+                && a[1] < a[3]
+                && a[1] >= -90.0
+                && a[3] <= 90.0;
+            if !ok {
+                return Err(MapError::BadArea(a));
+            }
+            Some(a)
+        }
+        None => {
+            let mut b = [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for p in features
+                .iter()
+                .flat_map(|f| &f.polygons)
+                .flat_map(|p| &p.exterior)
+            {
+                b = [
+                    b[0].min(p[0]),
+                    b[1].min(p[1]),
+                    b[2].max(p[0]),
+                    b[3].max(p[1]),
+                ];
+            }
+            b[0].is_finite().then_some(b)
+        }
+    };
+    let Some(bb) = lonlat_bbox else {
+        return Err(MapError::NoPolygons {
+            path: path.to_path_buf(),
+            detail: format!(
+                " ({n_features} polygon features, {} warnings)",
+                warnings.len()
+            ),
+        });
+    };
+    let frame = Frame::new(0.5 * (bb[0] + bb[2]), 0.5 * (bb[1] + bb[3]));
+    let mut obstacles = Vec::new();
+    let mut refused = 0;
+    for f in features {
+        let multi = f.polygons.len() > 1;
+        for (k, p) in f.polygons.iter().enumerate() {
+            let id = if multi {
+                format!("{}#{k}", f.id)
+            } else {
+                f.id.clone()
+            };
+            let ext: Vec<[f64; 2]> = p
+                .exterior
+                .iter()
+                .map(|q| frame.to_enu(q[0], q[1]))
+                .collect();
+            let holes: Vec<Vec<[f64; 2]>> = p
+                .holes
+                .iter()
+                .map(|h| h.iter().map(|q| frame.to_enu(q[0], q[1])).collect())
+                .collect();
+            match repair::clean(&ext, &holes) {
+                Err(why) => {
+                    refused += 1;
+                    warnings.push(MapWarning::new(&id, format!("refused: {why}")));
+                }
+                Ok(c) => {
+                    for n in c.notes {
+                        warnings.push(MapWarning::new(&id, n));
+                    }
+                    let parts = c.polygons.len();
+                    for (j, polygon) in c.polygons.into_iter().enumerate() {
+                        obstacles.push(Obstacle {
+                            id: if parts > 1 {
+                                format!("{id}~{j}")
+                            } else {
+                                id.clone()
+                            },
+                            polygon,
+                            properties: f.properties.clone(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    let area = match opts.area_lonlat {
+        Some(a) => {
+            // The ENU box that contains the lon/lat box's corners and edge midpoints.
+            let pts = [
+                frame.to_enu(a[0], a[1]),
+                frame.to_enu(a[2], a[1]),
+                frame.to_enu(a[2], a[3]),
+                frame.to_enu(a[0], a[3]),
+            ];
+            let w = pts[0][0].max(pts[3][0]);
+            let e = pts[1][0].min(pts[2][0]);
+            let s = pts[0][1].max(pts[1][1]);
+            let n = pts[2][1].min(pts[3][1]);
+            let area = [w, s, e, n];
+            let before = obstacles.len();
+            obstacles.retain(|o| intersects_box(&o.polygon, area));
+            if before != obstacles.len() {
+                warnings.push(MapWarning::new(
+                    "(area)",
+                    format!(
+                        "{} obstacle(s) outside the mission area dropped",
+                        before - obstacles.len()
+                    ),
+                ));
+            }
+            area
+        }
+        None => {
+            let b = enu_bbox(&obstacles);
+            let m = opts.margin_m.max(0.0);
+            [b[0] - m, b[1] - m, b[2] + m, b[3] + m]
+        }
+    };
+    if obstacles.is_empty() {
+        return Err(MapError::NoPolygons {
+            path: path.to_path_buf(),
+            detail: format!(" ({refused} refused, {} warnings)", warnings.len()),
+        });
+    }
+    Ok(MapData {
+        frame,
+        obstacles,
+        area,
+        warnings,
+    })
+}
+
+fn enu_bbox(obstacles: &[Obstacle]) -> [f64; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for o in obstacles {
+        for c in o.polygon.exterior().coords() {
+            b = [b[0].min(c.x), b[1].min(c.y), b[2].max(c.x), b[3].max(c.y)];
+        }
+    }
+    b
+}
+
+fn intersects_box(p: &Polygon<f64>, a: [f64; 4]) -> bool {
+    let b = enu_bbox(std::slice::from_ref(&Obstacle {
+        id: String::new(),
+        polygon: p.clone(),
+        properties: Map::new(),
+    }));
+    b[0] <= a[2] && b[2] >= a[0] && b[1] <= a[3] && b[3] >= a[1]
+}
+
+impl MapData {
+    /// Builds a map directly from ENU polygons (tests, synthetic maps); the area is their
+    /// bounding box grown by `margin_m`. The frame origin is (0°, 0°) unless given.
+    pub fn from_polygons(polygons: Vec<Polygon<f64>>, margin_m: f64, frame: Option<Frame>) -> Self {
+        let obstacles: Vec<Obstacle> = polygons
+            .into_iter()
+            .enumerate()
+            .map(|(i, polygon)| Obstacle {
+                id: format!("#{i}"),
+                polygon,
+                properties: Map::new(),
+            })
+            .collect();
+        let b = enu_bbox(&obstacles);
+        let area = if b[0].is_finite() {
+            [
+                b[0] - margin_m,
+                b[1] - margin_m,
+                b[2] + margin_m,
+                b[3] + margin_m,
+            ]
+        } else {
+            [-margin_m, -margin_m, margin_m, margin_m]
+        };
+        MapData {
+            frame: frame.unwrap_or_else(|| Frame::new(0.0, 0.0)),
+            obstacles,
+            area,
+            warnings: Vec::new(),
+        }
+    }
+}

@@ -1,0 +1,162 @@
+//! GeoJSON (RFC 7946) reader: Polygon and MultiPolygon features (also inside
+//! GeometryCollections), holes and properties kept; other geometry types are skipped and reported.
+
+use super::{MapWarning, RawFeature, RawPolygon};
+use serde_json::{Map, Value};
+
+/// Parses GeoJSON text into raw lon/lat polygons. `Err` is a message naming what is wrong.
+pub(crate) fn read(text: &str) -> Result<(Vec<RawFeature>, Vec<MapWarning>), String> {
+    let root: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let kind = root
+        .get("type")
+        .and_then(Value::as_str)
+        .ok_or("not GeoJSON: the top-level object has no \"type\"")?;
+    let mut out = Vec::new();
+    let mut warnings = Vec::new();
+    match kind {
+        "FeatureCollection" => {
+            let features = root
+                .get("features")
+                .and_then(Value::as_array)
+                .ok_or("FeatureCollection without a \"features\" array")?;
+            for (i, f) in features.iter().enumerate() {
+                feature(f, i, &mut out, &mut warnings)?;
+            }
+        }
+        "Feature" => feature(&root, 0, &mut out, &mut warnings)?,
+        _ => {
+            let mut polys = Vec::new();
+            geometry(&root, "geometry", &mut polys, &mut warnings)?;
+            out.push(RawFeature {
+                id: "geometry".into(),
+                polygons: polys,
+                properties: Map::new(),
+            });
+        }
+    }
+    Ok((out, warnings))
+}
+
+fn feature_id(f: &Value, index: usize) -> String {
+    let props = f.get("properties");
+    let candidates = [
+        f.get("id"),
+        props.and_then(|p| p.get("id")),
+        props.and_then(|p| p.get("osm_id")),
+    ];
+    for c in candidates.into_iter().flatten() {
+        match c {
+            Value::String(s) => return s.clone(),
+            Value::Number(n) => return n.to_string(),
+            _ => {}
+        }
+    }
+    format!("#{index}")
+}
+
+fn feature(
+    f: &Value,
+    index: usize,
+    out: &mut Vec<RawFeature>,
+    warnings: &mut Vec<MapWarning>,
+) -> Result<(), String> {
+    if f.get("type").and_then(Value::as_str) != Some("Feature") {
+        return Err(format!("feature {index}: \"type\" is not \"Feature\""));
+    }
+    let id = feature_id(f, index);
+    let properties = match f.get("properties") {
+        Some(Value::Object(m)) => m.clone(),
+        _ => Map::new(),
+    };
+    let mut polygons = Vec::new();
+    match f.get("geometry") {
+        None | Some(Value::Null) => warnings.push(MapWarning::new(&id, "no geometry: skipped")),
+        Some(g) => geometry(g, &id, &mut polygons, warnings)?,
+    }
+    if !polygons.is_empty() {
+        out.push(RawFeature {
+            id,
+            polygons,
+            properties,
+        });
+    }
+    Ok(())
+}
+
+fn geometry(
+    g: &Value,
+    id: &str,
+    polys: &mut Vec<RawPolygon>,
+    warnings: &mut Vec<MapWarning>,
+) -> Result<(), String> {
+    let kind = g
+        .get("type")
+        .and_then(Value::as_str)
+        .ok_or_else(|| format!("feature {id}: geometry without \"type\""))?;
+    let coords = || {
+        g.get("coordinates")
+            .ok_or_else(|| format!("feature {id}: {kind} without \"coordinates\""))
+    };
+    match kind {
+        "Polygon" => polys.push(polygon(coords()?, id)?),
+        "MultiPolygon" => {
+            let parts = coords()?
+                .as_array()
+                .ok_or_else(|| format!("feature {id}: MultiPolygon coordinates not an array"))?;
+            for p in parts {
+                polys.push(polygon(p, id)?);
+            }
+        }
+        "GeometryCollection" => {
+            let parts = g
+                .get("geometries")
+                .and_then(Value::as_array)
+                .ok_or_else(|| format!("feature {id}: GeometryCollection without geometries"))?;
+            for p in parts {
+                geometry(p, id, polys, warnings)?;
+            }
+        }
+        "Point" | "MultiPoint" | "LineString" | "MultiLineString" => warnings.push(
+            MapWarning::new(id, format!("{kind} is not an area obstacle: skipped")),
+        ),
+        other => return Err(format!("feature {id}: unknown geometry type \"{other}\"")),
+    }
+    Ok(())
+}
+
+fn polygon(v: &Value, id: &str) -> Result<RawPolygon, String> {
+    let rings = v
+        .as_array()
+        .ok_or_else(|| format!("feature {id}: polygon coordinates not an array of rings"))?;
+    let mut parsed = Vec::with_capacity(rings.len());
+    for (k, r) in rings.iter().enumerate() {
+        let pts = r
+            .as_array()
+            .ok_or_else(|| format!("feature {id}: ring {k} is not an array"))?;
+        let mut ring = Vec::with_capacity(pts.len());
+        for (j, p) in pts.iter().enumerate() {
+            let xy = p.as_array().filter(|a| a.len() >= 2);
+            let lon = xy.and_then(|a| a[0].as_f64());
+            let lat = xy.and_then(|a| a[1].as_f64());
+            match (lon, lat) {
+                (Some(lon), Some(lat))
+                    if lon.is_finite() && lat.is_finite() && lat.abs() <= 90.0 =>
+                {
+                    ring.push([lon, lat])
+                }
+                _ => {
+                    return Err(format!(
+                        "feature {id}: ring {k} position {j} is not a [lon, lat] pair in range"
+                    ));
+                }
+            }
+        }
+        parsed.push(ring);
+    }
+    let mut it = parsed.into_iter();
+    let exterior = it.next().unwrap_or_default();
+    Ok(RawPolygon {
+        exterior,
+        holes: it.collect(),
+    })
+}

@@ -1,0 +1,188 @@
+//! Polygon clean-up at ingest (ENU metres): close unclosed rings, drop repeated points, refuse
+//! degenerate rings, and repair self-crossing outlines by a non-zero union of the ring (which
+//! covers every lobe, so the repaired obstacle is never smaller than what the map drew).
+
+use geo::{Area, Coord, LineString, Polygon};
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::float::simplify::SimplifyShape;
+
+/// Area under which a kept obstacle is reported as tiny, m².
+pub const TINY_AREA_M2: f64 = 0.1;
+/// Area under which a polygon is refused as degenerate, m².
+pub const DEGENERATE_AREA_M2: f64 = 1e-6;
+/// Rings longer than this skip the quadratic self-crossing test and are always re-unioned.
+const MAX_CHECKED_RING: usize = 4000;
+
+/// Result of cleaning one polygon: the valid polygons and what was done.
+#[derive(Debug)]
+pub(crate) struct Cleaned {
+    pub polygons: Vec<Polygon<f64>>,
+    pub notes: Vec<String>,
+}
+
+/// Removes repeated and closing points; notes an unclosed ring.
+fn open_ring(ring: &[[f64; 2]], label: &str, notes: &mut Vec<String>) -> Vec<[f64; 2]> {
+    let mut r: Vec<[f64; 2]> = Vec::with_capacity(ring.len());
+    for &p in ring {
+        if r.last() != Some(&p) {
+            r.push(p);
+        }
+    }
+    if r.len() >= 2 {
+        if r.first() == r.last() {
+            r.pop();
+        } else {
+            notes.push(format!("{label} was not closed: closed it"));
+        }
+    }
+    r
+}
+
+fn signed_area(r: &[[f64; 2]]) -> f64 {
+    let n = r.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (r[i], r[(i + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        * 0.5
+}
+
+fn orient(p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> f64 {
+    (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+}
+
+fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let (d1, d2) = (orient(a, b, c), orient(a, b, d));
+    let (d3, d4) = (orient(c, d, a), orient(c, d, b));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let on = |p: [f64; 2], q: [f64; 2], r: [f64; 2], o: f64| {
+        o == 0.0
+            && r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
+    };
+    on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4)
+}
+
+/// Whether a ring (open form, no repeated points) touches or crosses itself.
+pub(crate) fn is_simple(r: &[[f64; 2]]) -> bool {
+    let n = r.len();
+    for i in 0..n {
+        let (a, b) = (r[i], r[(i + 1) % n]);
+        for j in i + 1..n {
+            // Adjacent segments share an endpoint; skip them.
+            if j == i + 1 || (i == 0 && j == n - 1) {
+                continue;
+            }
+            let (c, d) = (r[j], r[(j + 1) % n]);
+            if segments_cross(a, b, c, d) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+fn to_polygon(shape: &[Vec<[f64; 2]>]) -> Polygon<f64> {
+    let ring = |r: &Vec<[f64; 2]>| {
+        let mut c: Vec<Coord<f64>> = r.iter().map(|p| Coord { x: p[0], y: p[1] }).collect();
+        if let Some(&f) = c.first() {
+            c.push(f);
+        }
+        LineString::new(c)
+    };
+    Polygon::new(ring(&shape[0]), shape[1..].iter().map(ring).collect())
+}
+
+/// Cleans one polygon (exterior + holes, ENU metres). `Err` says why it was refused.
+pub(crate) fn clean(exterior: &[[f64; 2]], holes: &[Vec<[f64; 2]>]) -> Result<Cleaned, String> {
+    let mut notes = Vec::new();
+    if exterior
+        .iter()
+        .chain(holes.iter().flatten())
+        .any(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err("non-finite coordinate".into());
+    }
+    let mut ext = open_ring(exterior, "outer ring", &mut notes);
+    if ext.len() < 3 {
+        return Err(format!(
+            "degenerate outer ring ({} distinct point(s)): nothing to avoid",
+            ext.len()
+        ));
+    }
+    let mut hs = Vec::new();
+    for (k, h) in holes.iter().enumerate() {
+        let label = format!("inner ring {k}");
+        let h = open_ring(h, &label, &mut notes);
+        if h.len() < 3 || signed_area(&h).abs() < DEGENERATE_AREA_M2 {
+            notes.push(format!(
+                "{label} is degenerate: dropped (the obstacle stays solid)"
+            ));
+        } else {
+            hs.push(h);
+        }
+    }
+    if signed_area(&ext) < 0.0 {
+        ext.reverse();
+    }
+    for h in &mut hs {
+        if signed_area(h) > 0.0 {
+            h.reverse();
+        }
+    }
+    let simple = ext.len() <= MAX_CHECKED_RING && is_simple(&ext);
+    let polygons = if simple && hs.is_empty() {
+        vec![to_polygon(std::slice::from_ref(&ext))]
+    } else {
+        if !simple {
+            notes.push("self-crossing outline: repaired by a non-zero union of the ring".into());
+        }
+        let mut shape = vec![ext];
+        shape.extend(hs);
+        let shapes = shape.simplify_shape(FillRule::NonZero);
+        shapes
+            .iter()
+            .filter(|s| !s.is_empty())
+            .map(|s| to_polygon(s))
+            .collect()
+    };
+    let area: f64 = polygons.iter().map(|p| p.unsigned_area()).sum();
+    if polygons.is_empty() || area < DEGENERATE_AREA_M2 {
+        return Err(format!("zero area ({area:.2e} m²): nothing to avoid"));
+    }
+    if area < TINY_AREA_M2 {
+        notes.push(format!("tiny obstacle ({area:.4} m²): kept"));
+    }
+    Ok(Cleaned { polygons, notes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bowtie_is_repaired_into_both_lobes() {
+        let bowtie = [[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0], [0.0, 0.0]];
+        let c = clean(&bowtie, &[]).unwrap();
+        let area: f64 = c.polygons.iter().map(|p| p.unsigned_area()).sum();
+        assert!((area - 2.0).abs() < 1e-6, "{area}");
+        assert!(c.notes.iter().any(|n| n.contains("self-crossing")));
+    }
+
+    #[test]
+    fn unclosed_square_is_closed_and_a_line_is_refused() {
+        let c = clean(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], &[]).unwrap();
+        assert!(c.notes.iter().any(|n| n.contains("not closed")));
+        assert!((c.polygons[0].unsigned_area() - 1.0).abs() < 1e-12);
+        assert!(clean(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], &[]).is_err());
+        assert!(clean(&[[0.0, 0.0]], &[]).is_err());
+    }
+}
