@@ -1,1 +1,19 @@
-//! Tour solvers: memetic GA, region division (URD, KVRD), NEA, min-max mTSP.
+//! Tour solvers (SPEC step 9): the memetic GA TSP solver, region division (URD, KVRD), node
+//! exchange (NEA) and the direct min-max mTSP, plus a TSPLIB reader for benchmarking.
+//!
+//! Everything works on a [`Matrix`] of costs (travel times, or energy), symmetric or not.
+
+mod costs;
+mod crossover;
+mod ga;
+mod local_search;
+mod matrix;
+mod tsp;
+pub mod tsplib;
+
+pub use matrix::{Matrix, MatrixError};
+pub use tsp::{EPOCH_GENERATIONS, Shape, Tour, TspError, TspOptions, solve_tsp};
+mod minmax;
+pub use minmax::{
+    MINMAX_EPOCH, MinMaxError, MinMaxObjective, MinMaxOptions, MinMaxSolution, solve_minmax,
+};
