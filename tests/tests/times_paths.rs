@@ -31,10 +31,14 @@ fn all_targets(r: &Roadmap) -> Vec<u32> {
     (0..r.nodes.len() as u32).collect()
 }
 
-/// SPEC.md road width, written independently of the planner's copy.
+/// Clearance a turn needs, written independently of the planner: SPEC.md's road width for a
+/// turn flown at vmin, the full-speed excursion for a node flown straight through.
 fn et2(p: &VehicleProfile, alpha: f64) -> f64 {
     if p.vmin == 0.0 {
         return 0.0;
+    }
+    if std::f64::consts::PI - alpha <= p.straight_tolerance_deg.to_radians() {
+        return p.vmax * p.vmax / p.amax * (1.0 / (alpha / 2.0).sin() - 1.0);
     }
     let b1 = (p.vmax * p.vmax - p.vmin * p.vmin) / (2.0 * p.amax);
     let r = p.vmin * p.vmin / p.amax;

@@ -26,6 +26,22 @@ pub struct Args {
     /// Keep every connected component, not only the largest.
     #[arg(long)]
     all_components: bool,
+    /// Vehicle profile (`fixed-wing`, `multirotor`, or a TOML file): also compute the turn-aware
+    /// travel-time matrix and summarise it in report.json under `travel_times`.
+    #[arg(long)]
+    profile: Option<String>,
+    /// Mean wind for the travel times as `SPEED,FROM_DEG` (m/s; degrees clockwise from north).
+    #[arg(long, requires = "profile", value_parser = parse_wind)]
+    wind: Option<sortie_planner::timing::Wind>,
+    /// Target points (GeoJSON points, or `lon,lat` lines) instead of every roadmap node.
+    #[arg(long, requires = "profile")]
+    targets: Option<PathBuf>,
+    /// Largest distance a target may be snapped to the roadmap, metres.
+    #[arg(long, default_value_t = 100.0, requires = "targets")]
+    max_snap: f64,
+    /// What the paths minimise: time, distance or energy.
+    #[arg(long, default_value = "time", requires = "profile")]
+    objective: sortie_planner::paths::Objective,
     /// Output directory (created; must be empty or hold only this command's files).
     #[arg(long)]
     out: PathBuf,
@@ -38,6 +54,20 @@ fn parse_area(s: &str) -> Result<[f64; 4], String> {
         .collect::<Result<_, _>>()
         .map_err(|e| format!("expected W,S,E,N numbers: {e}"))?;
     <[f64; 4]>::try_from(v).map_err(|v| format!("expected 4 numbers W,S,E,N, got {}", v.len()))
+}
+
+fn parse_wind(s: &str) -> Result<sortie_planner::timing::Wind, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("expected SPEED,FROM_DEG numbers: {e}"))?;
+    match v[..] {
+        [speed, from_deg] if speed >= 0.0 && speed.is_finite() && from_deg.is_finite() => {
+            Ok(sortie_planner::timing::Wind { speed, from_deg })
+        }
+        _ => Err("expected SPEED,FROM_DEG with SPEED ≥ 0".to_string()),
+    }
 }
 
 /// Files this command writes.
@@ -122,10 +152,39 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
     };
     write("roadmap.geojson", geojson_layers(&map, &build).to_string())?;
-    write(
-        "report.json",
-        serde_json::to_string_pretty(&report(&args, &cfg, &budget, &map, &build))?,
-    )?;
+    let mut report_json = report(&args, &cfg, &budget, &map, &build);
+    if let Some(profile) = &args.profile {
+        let targets = match &args.targets {
+            Some(path) => sortie_planner::paths::report::TargetSource::File {
+                path,
+                max_snap_m: args.max_snap,
+            },
+            None => sortie_planner::paths::report::TargetSource::AllNodes,
+        };
+        let stage = sortie_planner::paths::report::run(
+            &build.roadmap,
+            &map.frame,
+            &build.buffered.0,
+            profile,
+            args.wind.unwrap_or_default(),
+            targets,
+            args.objective,
+        )?;
+        let s = &stage.summary;
+        println!(
+            "travel times ({}): {} targets, legs {:.1}–{:.1} s (mean {:.1} s), {} unreachable pairs, {} turns refused, {:.0} ms",
+            s.profile,
+            s.targets,
+            s.time_min_s,
+            s.time_max_s,
+            s.time_mean_s,
+            s.unreachable_pairs,
+            s.refused_turns,
+            stage.search_ms
+        );
+        report_json["travel_times"] = stage.report_json();
+    }
+    write("report.json", serde_json::to_string_pretty(&report_json)?)?;
     let figs = figures(&map, &build);
     for (name, svg) in OUTPUTS[2..].iter().zip(figs) {
         write(name, svg)?;

@@ -29,22 +29,21 @@ pub(crate) struct Transition {
     pub energy: f32,
 }
 
-/// The road width `et2(α)` a turn by `α` needs (SPEC.md "Road width"): braking `b1` plus the
-/// turn's excursion `rmin·(csc(α/2) − 1)`, at most the U-turn's `b1 + 2·rmin`; zero for a
-/// hover-capable vehicle.
-// Private copy until `budget::et2` lands on main.
-pub(crate) fn road_width(profile: &VehicleProfile, alpha: f64) -> f64 {
+/// The clearance a turn by `α` needs at a node. A turn the vehicle slows down for needs the
+/// road width `et2(α)` of SPEC.md ([`crate::budget::et2`]: braking room `b1` plus the turn's
+/// excursion at `vmin`). A node flown straight through (see
+/// [`VehicleProfile::is_straight_through`]) involves no braking, so it needs only the excursion
+/// of the small turn at full speed, `(vmax²/amax)·(csc(α/2) − 1)` (zero for α = π). A
+/// hover-capable vehicle needs none.
+pub fn required_clearance(profile: &VehicleProfile, alpha: f64) -> f64 {
     if profile.hover_capable() {
         return 0.0;
     }
-    let b1 = profile.braking_distance();
-    let r = profile.rmin();
-    let u_turn = b1 + 2.0 * r;
-    let half = 0.5 * alpha;
-    if half.sin() <= 1e-9 {
-        return u_turn;
+    if profile.is_straight_through(alpha) {
+        let r = profile.vmax * profile.vmax / profile.amax;
+        return r * (1.0 / (0.5 * alpha).sin() - 1.0);
     }
-    (b1 + r * (1.0 / half.sin() - 1.0)).min(u_turn)
+    crate::budget::et2(alpha, profile.vmin, profile.vmax, profile.amax)
 }
 
 /// Penalties of one slow-down to `vmin` relative to cruising at `vmax`.
@@ -275,8 +274,12 @@ impl StateGraph {
                     if costs[d_out as usize].is_none() {
                         continue;
                     }
-                    let alpha = roadmap.turn_angle(e_in, v, e_out);
-                    if clearance < road_width(profile, alpha) {
+                    let alpha = if e_in == e_out {
+                        0.0
+                    } else {
+                        roadmap.turn_angle(e_in, v, e_out)
+                    };
+                    if clearance < required_clearance(profile, alpha) {
                         refused_turns += 1;
                         continue;
                     }
@@ -365,15 +368,17 @@ mod tests {
     use std::f64::consts::PI;
 
     #[test]
-    fn road_width_follows_spec() {
+    fn required_clearance_is_et2_for_turns_and_small_straight_through() {
         let fw = VehicleProfile::fixed_wing();
         // α = 120°: b1 = 3.75, b2 = 2.5·(csc 60° − 1) = 0.387.
-        let w = road_width(&fw, 120f64.to_radians());
+        let w = required_clearance(&fw, 120f64.to_radians());
         assert!((w - (3.75 + 2.5 * (2.0 / 3f64.sqrt() - 1.0))).abs() < 1e-12);
-        assert!((road_width(&fw, PI) - 3.75).abs() < 1e-12);
-        assert!((road_width(&fw, 0.0) - (3.75 + 5.0)).abs() < 1e-12);
-        assert!(road_width(&fw, 0.01) <= 3.75 + 5.0);
-        assert_eq!(road_width(&VehicleProfile::multirotor(), 0.0), 0.0);
+        assert!((required_clearance(&fw, 0.0) - (3.75 + 5.0)).abs() < 1e-12);
+        // Straight through: no braking room; a 5° kink at 10 m/s bulges 10·(csc 87.5° − 1).
+        assert_eq!(required_clearance(&fw, PI), 0.0);
+        let kink = required_clearance(&fw, 175f64.to_radians());
+        assert!((kink - 10.0 * (1.0 / 87.5f64.to_radians().sin() - 1.0)).abs() < 1e-12);
+        assert_eq!(required_clearance(&VehicleProfile::multirotor(), 0.0), 0.0);
     }
 
     #[test]

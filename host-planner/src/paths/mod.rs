@@ -8,6 +8,7 @@
 mod bucket_queue;
 mod dijkstra;
 mod graph;
+pub mod report;
 mod summary;
 pub mod synthetic;
 
@@ -20,6 +21,7 @@ use crate::timing::{VehicleProfile, Wind};
 use dijkstra::{Scratch, best_arrival, search};
 use graph::{NO_SLOT, StateGraph};
 
+pub use graph::required_clearance;
 pub use summary::MatrixSummary;
 
 /// What the search minimises. Time and energy are always accumulated along the chosen path.

@@ -1,0 +1,148 @@
+//! The travel-time stage as one call for the command line: profile, targets, wind → matrix and
+//! the JSON block that `sortie roadmap --profile` writes into `report.json`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use geo::Polygon;
+use serde_json::{Value, json};
+
+use super::{MatrixSummary, Objective, PathsError, TravelTimes, all_pairs};
+use crate::map::Frame;
+use crate::roadmap::Roadmap;
+use crate::timing::targets::{self, TargetSet, TargetsError};
+use crate::timing::{ProfileError, VehicleProfile, Wind};
+
+/// Why the travel-time stage failed.
+#[derive(Debug, thiserror::Error)]
+pub enum TimesError {
+    /// The vehicle profile is invalid.
+    #[error(transparent)]
+    Profile(#[from] ProfileError),
+    /// The target file is invalid.
+    #[error(transparent)]
+    Targets(#[from] TargetsError),
+    /// The target file cannot be read.
+    #[error("targets {path}: cannot read: {error}")]
+    Io {
+        /// File path.
+        path: String,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+    /// The search failed.
+    #[error(transparent)]
+    Paths(#[from] PathsError),
+    /// No target is feasible.
+    #[error("targets {path}: none of the {given} targets can be flown to")]
+    NoTargets {
+        /// File path.
+        path: String,
+        /// Number of targets given.
+        given: usize,
+    },
+}
+
+/// Where the targets come from.
+#[derive(Debug, Clone, Copy)]
+pub enum TargetSource<'a> {
+    /// Every roadmap node (the paper).
+    AllNodes,
+    /// A GeoJSON file (`.geojson` / `.json`) of points, or a text file of `lon,lat` lines,
+    /// snapped to the roadmap within `max_snap_m`.
+    File {
+        /// The file.
+        path: &'a Path,
+        /// Largest snap distance, m.
+        max_snap_m: f64,
+    },
+}
+
+/// The travel-time stage's outputs.
+#[derive(Debug)]
+pub struct TimesStage {
+    /// The profile used.
+    pub profile: VehicleProfile,
+    /// The matrix.
+    pub times: TravelTimes,
+    /// Snapped and infeasible user targets (`None` for all nodes).
+    pub targets: Option<TargetSet>,
+    /// Summary for the report.
+    pub summary: MatrixSummary,
+    /// Wall time of the all-pairs search, ms.
+    pub search_ms: f64,
+}
+
+impl TimesStage {
+    /// The `travel_times` block of `report.json`.
+    pub fn report_json(&self) -> Value {
+        let p = &self.profile;
+        json!({
+            "profile": {
+                "name": p.name, "vmin_mps": p.vmin, "vmax_mps": p.vmax, "amax_mps2": p.amax,
+                "hover_capable": p.hover_capable(),
+            },
+            "summary": self.summary,
+            "search_ms": self.search_ms,
+            "targets": self.targets.as_ref().map(|t| json!({
+                "snapped": t.snapped, "infeasible": t.infeasible,
+            })),
+        })
+    }
+}
+
+/// Runs the stage: loads `profile` (built-in name or TOML path), resolves the targets, and
+/// computes the all-pairs matrix in `wind`.
+pub fn run(
+    roadmap: &Roadmap,
+    frame: &Frame,
+    buffered: &[Polygon<f64>],
+    profile: &str,
+    wind: Wind,
+    target_source: TargetSource<'_>,
+    objective: Objective,
+) -> Result<TimesStage, TimesError> {
+    let profile = VehicleProfile::load(profile)?;
+    let (nodes, target_set) = match target_source {
+        TargetSource::AllNodes => (targets::all_nodes(roadmap), None),
+        TargetSource::File { path, max_snap_m } => {
+            let name = path.display().to_string();
+            let text = std::fs::read_to_string(path).map_err(|error| TimesError::Io {
+                path: name.clone(),
+                error,
+            })?;
+            let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+            let points = if matches!(ext, "geojson" | "json") {
+                targets::parse_geojson(&text, &name)?
+            } else {
+                targets::parse_lonlat_list(&text, &name)?
+            };
+            let set = targets::snap(
+                &points,
+                |lon, lat| frame.to_enu(lon, lat),
+                roadmap,
+                buffered,
+                max_snap_m,
+            );
+            let nodes = set.nodes();
+            if nodes.is_empty() {
+                return Err(TimesError::NoTargets {
+                    path: name,
+                    given: points.len(),
+                });
+            }
+            (nodes, Some(set))
+        }
+    };
+    let start = Instant::now();
+    let times = all_pairs(roadmap, &nodes, &profile, &wind, objective)?;
+    let search_ms = start.elapsed().as_secs_f64() * 1e3;
+    let summary = MatrixSummary::of(&times, &profile.name);
+    Ok(TimesStage {
+        profile,
+        times,
+        targets: target_set,
+        summary,
+        search_ms,
+    })
+}
