@@ -7,8 +7,11 @@
 
 use std::time::Instant;
 
+use sortie_planner::budget::ErrorBudget;
+use sortie_planner::config::Config;
+use sortie_planner::map;
 use sortie_planner::paths::{self, Objective, synthetic};
-use sortie_planner::roadmap::Roadmap;
+use sortie_planner::roadmap::{self, Roadmap};
 use sortie_planner::timing::{VehicleProfile, Wind};
 
 /// Peak resident set size of this process, MiB (Linux), after the last reset.
@@ -33,8 +36,7 @@ fn reset_hwm() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
-fn run(name: &str, r: &Roadmap, threads: usize) {
-    let profile = VehicleProfile::fixed_wing();
+fn run(name: &str, r: &Roadmap, profile: &VehicleProfile, threads: usize) {
     let targets: Vec<u32> = (0..r.nodes.len() as u32).collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -44,7 +46,7 @@ fn run(name: &str, r: &Roadmap, threads: usize) {
     let cpu0 = cpu_seconds();
     let start = Instant::now();
     let tt = pool
-        .install(|| paths::all_pairs(r, &targets, &profile, &Wind::CALM, Objective::Time))
+        .install(|| paths::all_pairs(r, &targets, profile, &Wind::CALM, Objective::Time))
         .expect("all pairs");
     let secs = start.elapsed().as_secs_f64();
     let cpu = match (cpu0, cpu_seconds()) {
@@ -55,7 +57,7 @@ fn run(name: &str, r: &Roadmap, threads: usize) {
     // Touch a path so recovery is part of what is measured to work.
     let ok = tt.path(0, targets.len() - 1).is_some() || tt.time(0, targets.len() - 1).is_none();
     println!(
-        "| {name:<22} | {:>6} | {:>6} | {:>6} | {threads:>2} | {secs:>8.3} | {cpu:>7} | {hwm:>8} | {:>8.0} | {:>9} | {} |",
+        "| {name:<28} | {:>6} | {:>6} | {:>6} | {threads:>2} | {secs:>8.3} | {cpu:>7} | {hwm:>8} | {:>8.0} | {:>9} | {} |",
         r.nodes.len(),
         r.edges.len(),
         targets.len(),
@@ -70,17 +72,37 @@ fn main() {
     let sizes: Vec<usize> = std::env::var("SORTIE_BENCH_SIZES")
         .ok()
         .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
-        .unwrap_or_else(|| vec![33, 50, 74, 100]);
-    println!("all-pairs turn-aware travel times, fixed-wing profile, calm, objective time");
+        .unwrap_or_else(|| vec![33, 50, 74]);
     println!(
-        "| graph                  |  nodes |  edges | targets| th |  seconds | CPU s | VmHWM MiB | matrix MiB | unreachable | path |"
+        "all-pairs turn-aware travel times with path trees, calm, objective time \
+         (fixed = fixed-wing, turns restricted by et2; multi = multirotor, every turn allowed)"
+    );
+    println!(
+        "| graph                        |  nodes |  edges | targets| th |  seconds | CPU s | VmHWM MiB | matrix MiB | unreachable | path |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    if std::env::var("SORTIE_BENCH_NO_MAP").is_err() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/maps/karhula.osm.pbf");
+        let cfg = Config::default();
+        let et1 = ErrorBudget::new(&cfg.budget).expect("default budget").et1();
+        let m = map::load(&path).expect("karhula map");
+        // The paper's buffer, then thinner buffers for larger roadmaps of the same map.
+        for buffer in [et1, 10.75, 10.0, 9.75] {
+            let build = roadmap::build(&m, buffer, &cfg.roadmap).expect("karhula roadmap");
+            for profile in [VehicleProfile::fixed_wing(), VehicleProfile::multirotor()] {
+                let name = format!("karhula et1={buffer:.2} {}", &profile.name[..5]);
+                for threads in [1, 2] {
+                    run(&name, &build.roadmap, &profile, threads);
+                }
+            }
+        }
+    }
     for side in sizes {
         let r = synthetic::grid(side, side, 40.0, 0.15, (6.0, 20.0), 1);
         let name = format!("grid {side}x{side}");
         for threads in [1, 2] {
-            run(&name, &r, threads);
+            run(&name, &r, &VehicleProfile::fixed_wing(), threads);
         }
     }
 }
