@@ -88,7 +88,7 @@ fn main() {
         let et1 = ErrorBudget::new(&cfg.budget).expect("default budget").et1();
         let m = map::load(&path).expect("karhula map");
         // The paper's buffer, then thinner buffers for larger roadmaps of the same map.
-        for buffer in [et1, 10.75, 10.0, 9.75] {
+        for buffer in [15.75, et1, 10.75, 10.0, 9.75] {
             let build = roadmap::build(&m, buffer, &cfg.roadmap).expect("karhula roadmap");
             for profile in [VehicleProfile::fixed_wing(), VehicleProfile::multirotor()] {
                 let name = format!("karhula et1={buffer:.2} {}", &profile.name[..5]);

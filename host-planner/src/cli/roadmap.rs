@@ -118,6 +118,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         cfg.roadmap.keep_all_components = true;
     }
     let budget = ErrorBudget::new(&cfg.budget)?;
+    if let Some(profile) = &args.profile {
+        // Refuse a bad profile before the (slow) roadmap build.
+        sortie_planner::timing::VehicleProfile::load(profile)?;
+    }
     let map = map::load_with(
         &args.map,
         &LoadOptions {

@@ -71,6 +71,52 @@ pub struct TimesStage {
     pub summary: MatrixSummary,
     /// Wall time of the all-pairs search, ms.
     pub search_ms: f64,
+    /// With a wind: per-leg time added by the wind over calm air (the `w_k` of SPEC.md Eq. (5)
+    /// leg by leg; a tour's `w_k` is the sum over its legs, see [`crate::timing::wind::allowances`]).
+    pub wind_increase: Option<WindIncrease>,
+}
+
+/// Statistics of the per-leg wind increase `t_wind − t_calm` over legs reachable in both.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct WindIncrease {
+    /// Smallest increase, s (negative: the wind helps).
+    pub min_s: f64,
+    /// Mean increase, s.
+    pub mean_s: f64,
+    /// Largest increase, s.
+    pub max_s: f64,
+    /// Legs flyable in calm air but not in this wind.
+    pub lost_legs: usize,
+}
+
+impl WindIncrease {
+    /// Compares a windy matrix with the calm one over the same targets.
+    pub fn between(calm: &TravelTimes, windy: &TravelTimes) -> Self {
+        let (mut min_s, mut max_s, mut sum, mut count, mut lost_legs) =
+            (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize, 0usize);
+        for (c, w) in calm.time.iter().zip(&windy.time) {
+            match (c.is_finite(), w.is_finite()) {
+                (true, true) => {
+                    let d = f64::from(*w) - f64::from(*c);
+                    min_s = min_s.min(d);
+                    max_s = max_s.max(d);
+                    sum += d;
+                    count += 1;
+                }
+                (true, false) => lost_legs += 1,
+                _ => {}
+            }
+        }
+        if count == 0 {
+            (min_s, max_s) = (0.0, 0.0);
+        }
+        WindIncrease {
+            min_s,
+            mean_s: if count > 0 { sum / count as f64 } else { 0.0 },
+            max_s,
+            lost_legs,
+        }
+    }
 }
 
 impl TimesStage {
@@ -84,6 +130,7 @@ impl TimesStage {
             },
             "summary": self.summary,
             "search_ms": self.search_ms,
+            "wind_increase": self.wind_increase,
             "targets": self.targets.as_ref().map(|t| json!({
                 "snapped": t.snapped, "infeasible": t.infeasible,
             })),
@@ -138,7 +185,14 @@ pub fn run(
     let times = all_pairs(roadmap, &nodes, &profile, &wind, objective)?;
     let search_ms = start.elapsed().as_secs_f64() * 1e3;
     let summary = MatrixSummary::of(&times, &profile.name);
+    let wind_increase = if wind.is_calm() {
+        None
+    } else {
+        let calm = all_pairs(roadmap, &nodes, &profile, &Wind::CALM, objective)?;
+        Some(WindIncrease::between(&calm, &times))
+    };
     Ok(TimesStage {
+        wind_increase,
         profile,
         times,
         targets: target_set,
