@@ -606,14 +606,12 @@ impl Autopilot {
                 .push(t, EventKind::ContingencyMissing { lost: k });
             return false;
         }
-        // Keep what the fallback needs before the route buffer is overwritten.
-        let phase = self.reference_point(t).phase;
-        let leg = self.leg_index(phase);
-        let (_, hw) = self.leg_geometry(usize::from(leg), pos);
-        let speed = replan::cruise_speed(&self.mission);
+        // Keep what the transit needs before the route buffer is overwritten.
+        let dep = self.departure(t, pos);
         let loaded = mission::contingency_at(input.blob, &index, k, &mut self.mission.route);
         let ok = matches!(loaded, Ok(true))
-            && replan::retime_contingency(&mut self.mission.route, pos, t, speed, hw).is_ok();
+            && replan::rotate_to_nearest(&mut self.mission.route, &dep.ahead.pos).is_ok()
+            && replan::prefix_transit(&mut self.mission, &mut self.planner, &dep, t).is_ok();
         if !ok {
             // The route buffer may be partly overwritten: the only safe route left is home.
             self.events
@@ -637,6 +635,43 @@ impl Autopilot {
             self.set_state(t, FlightState::Follow);
         }
         true
+    }
+
+    /// Where the vehicle leaves its route now (for a transit or the return).
+    fn departure(&mut self, t: f32, pos: &[f32; 3]) -> replan::Departure {
+        let phase = self.reference_point(t).phase;
+        let leg = usize::from(self.leg_index(phase));
+        let route = &self.mission.route;
+        let (ahead, half_width, heading) = match (route.get(leg), route.get(leg + 1)) {
+            (Some(a), Some(b)) => (*b, a.half_width, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]),
+            (Some(a), None) => (*a, a.half_width, [0.0; 2]),
+            _ => (
+                Waypoint {
+                    pos: *pos,
+                    t,
+                    speed: 0.0,
+                    half_width: self.mission.budget.et1,
+                },
+                self.mission.budget.et1,
+                [0.0; 2],
+            ),
+        };
+        let z = if self.z_cmd.is_finite() {
+            self.z_cmd
+        } else {
+            pos[2]
+        };
+        replan::Departure {
+            pos: *pos,
+            ahead,
+            heading,
+            half_width,
+            z: vec3::clampf(
+                z,
+                self.mission.profile.alt_min,
+                self.mission.profile.alt_max,
+            ),
+        }
     }
 
     /// Carries out a failsafe action.

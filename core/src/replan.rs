@@ -51,19 +51,10 @@ pub fn cruise_speed(m: &Mission) -> f32 {
     vec3::clampf(0.7 * m.profile.vmax, m.profile.vmin, m.profile.vmax)
 }
 
-/// Re-times a contingency route (relative times) from now: the vehicle at `pos` flies straight
-/// to the contingency's waypoint nearest to it, then follows the schedule from there, all times
-/// shifted so that it arrives at that waypoint at `t + d/v` (cruise speed). A closed circuit
-/// (first and last waypoint within 0.5 m) is rotated so that no part of it is skipped; an open
-/// one is flown from the nearest waypoint on. `transit_half_width` is the corridor assumed for
-/// the straight transit leg.
-pub fn retime_contingency(
-    route: &mut Route,
-    pos: &[f32; 3],
-    t: f32,
-    speed: f32,
-    transit_half_width: f32,
-) -> Result<(), RouteError> {
+/// Re-orders a contingency route (relative times) to start at its waypoint nearest to `pos`,
+/// with times from 0 there. A closed circuit (first and last waypoint within 0.5 m) is rotated
+/// so that no part of it is skipped; an open one is flown from the nearest waypoint on.
+pub fn rotate_to_nearest(route: &mut Route, pos: &[f32; 3]) -> Result<(), RouteError> {
     let n = route.len();
     if n < 2 {
         return Err(RouteError::Unreachable);
@@ -103,6 +94,22 @@ pub fn retime_contingency(
             return Err(RouteError::Unreachable);
         }
     }
+    Ok(())
+}
+
+/// Re-times a contingency route (relative times) from now, with a straight transit: the
+/// vehicle at `pos` flies straight to the contingency's waypoint nearest to it
+/// ([`rotate_to_nearest`]), arriving at `t + d/v` (cruise speed `speed`), then follows the
+/// schedule. `transit_half_width` is the corridor assumed for the transit leg. Used when the
+/// blob has no roadmap; [`prefix_transit`] routes the transit along the roadmap.
+pub fn retime_contingency(
+    route: &mut Route,
+    pos: &[f32; 3],
+    t: f32,
+    speed: f32,
+    transit_half_width: f32,
+) -> Result<(), RouteError> {
+    rotate_to_nearest(route, pos)?;
     let d = route.first().map_or(0.0, |w| vec3::dist(&w.pos, pos));
     let lead = if speed > 0.0 { d / speed } else { 0.0 };
     for w in route.iter_mut() {
@@ -121,6 +128,125 @@ pub fn retime_contingency(
         rotate_left(route, len - 1);
     }
     Ok(())
+}
+
+/// Where the vehicle is when it leaves its route: position, the end waypoint of its current leg
+/// (it finishes the leg: that corridor is known to be clear), the leg's direction and
+/// half-width, and the altitude to fly the transit at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Departure {
+    /// Current position estimate.
+    pub pos: [f32; 3],
+    /// End waypoint of the current leg.
+    pub ahead: Waypoint,
+    /// Current leg direction (EN).
+    pub heading: [f32; 2],
+    /// Current leg half-width.
+    pub half_width: f32,
+    /// Transit altitude.
+    pub z: f32,
+}
+
+/// Prefixes `m.route` (a contingency with times from 0, see [`rotate_to_nearest`]) with the
+/// transit from the departure point: along the current leg to its end, then (if the blob has a
+/// roadmap and it gives a path) to that point's nearest node and along the turn-aware shortest
+/// roadmap path to the node nearest to the route's first waypoint, then onto the route; all
+/// re-timed from `t` at cruise speed. Returns the number of roadmap nodes of the transit (0 =
+/// straight from the leg's end).
+pub fn prefix_transit(
+    m: &mut Mission,
+    planner: &mut RoutePlanner,
+    dep: &Departure,
+    t: f32,
+) -> Result<u16, RouteError> {
+    let speed = cruise_speed(m).max(0.1);
+    let first = m.route.first().copied().ok_or(RouteError::Unreachable)?;
+    let n0 = m.route.len();
+    let extra = m.budget.e_pos + m.budget.e_wind;
+    let mut path: Vec<u16, MAX_NODES> = Vec::new();
+    let via_roadmap = !m.roadmap.nodes.is_empty()
+        && match (nearest_node(m, &dep.ahead.pos), nearest_node(m, &first.pos)) {
+            (Some(start), Some(goal)) => {
+                let sp = m
+                    .roadmap
+                    .nodes
+                    .get(usize::from(start))
+                    .map_or([0.0; 2], |n| n.pos);
+                let hop = [sp[0] - dep.ahead.pos[0], sp[1] - dep.ahead.pos[1]];
+                let heading = if libm::hypotf(hop[0], hop[1]) > SAME_POINT {
+                    hop
+                } else {
+                    dep.heading
+                };
+                planner
+                    .shortest_path(&m.roadmap, &m.profile, start, heading, goal, &mut path)
+                    .is_ok()
+            }
+            _ => false,
+        };
+    let road = &m.roadmap;
+    let route = &mut m.route;
+    // Transit points are appended after the contingency, then rotated to the front.
+    let mut last: Option<(f32, [f32; 3])> = None;
+    let mut push = |route: &mut Route, p: [f32; 3], hw: f32| -> Result<(), RouteError> {
+        let tp = match last {
+            Some((tl, pl)) => {
+                if vec3::dist(&pl, &p) <= SAME_POINT {
+                    return Ok(());
+                }
+                tl + vec3::dist(&pl, &p) / speed
+            }
+            None => t,
+        };
+        route
+            .push(Waypoint {
+                pos: p,
+                t: tp,
+                speed,
+                half_width: hw,
+            })
+            .map_err(|_| RouteError::PathTooLong)?;
+        last = Some((tp, p));
+        Ok(())
+    };
+    push(route, dep.pos, dep.half_width)?;
+    push(
+        route,
+        [dep.ahead.pos[0], dep.ahead.pos[1], dep.z],
+        dep.half_width,
+    )?;
+    let mut nodes = 0u16;
+    if via_roadmap {
+        for (k, &n) in path.iter().enumerate() {
+            let node = road
+                .nodes
+                .get(usize::from(n))
+                .ok_or(RouteError::BadNode(n))?;
+            let hw = path
+                .get(k + 1)
+                .and_then(|&b| {
+                    road.edges
+                        .iter()
+                        .find(|e| (e.a == n && e.b == b) || (e.b == n && e.a == b))
+                })
+                .map_or(node.clearance + extra, |e| e.clearance + extra);
+            push(route, [node.pos[0], node.pos[1], dep.z], hw)?;
+            nodes = nodes.saturating_add(1);
+        }
+    }
+    let (tl, pl) = last.ok_or(RouteError::Unreachable)?;
+    let arrive = tl + vec3::dist(&pl, &first.pos) / speed;
+    if let Some(head) = route.get_mut(..n0) {
+        for w in head.iter_mut() {
+            w.t += arrive;
+        }
+    }
+    // Drop a transit end that coincides with the route's first waypoint.
+    if route.len() > n0 + 1 && vec3::dist(&pl, &first.pos) <= SAME_POINT {
+        route.truncate(route.len() - 1);
+    }
+    rotate_left(route, n0);
+    Ok(nodes)
 }
 
 /// The roadmap node nearest (horizontally) to `p`.

@@ -308,12 +308,71 @@ fn lost_vehicle_switches_to_its_contingency_retimed_from_now() {
         }
     )));
     let r = &run.ap.mission().route;
-    // Starts where the vehicle was at t = 10 s, then the circuit rotated to start at (50, 0).
+    // Starts where the vehicle was at t = 10 s, finishes leg 1, and flies the contingency
+    // circuit rotated to start there, at (50, 50), re-timed from now.
     assert!((r[0].t - 10.0).abs() < 1e-4 && (r[0].pos[0] - 50.0).abs() < 0.5);
-    assert_eq!([r[1].pos[0], r[1].pos[1]], [50.0, 0.0]);
-    assert_eq!([r[5].pos[0], r[5].pos[1]], [50.0, 0.0]);
-    assert!(near(final_pos(&run), [50.0, 0.0, 30.0], 2.0));
+    assert_eq!([r[1].pos[0], r[1].pos[1]], [50.0, 50.0]);
+    assert_eq!([r[2].pos[0], r[2].pos[1]], [0.0, 50.0]);
+    assert_eq!([r[5].pos[0], r[5].pos[1]], [50.0, 50.0]);
+    let d = 50.0 - r[0].pos[1];
+    assert!(
+        (r[1].t - (10.0 + d / 7.0)).abs() < 1e-3,
+        "cruise 7 m/s: {}",
+        r[1].t
+    );
+    assert!(
+        (r[2].t - r[1].t - 50.0 / 8.0).abs() < 1e-3,
+        "contingency timing kept"
+    );
+    assert!(near(final_pos(&run), [50.0, 50.0, 30.0], 2.0));
     assert_eq!(run.ap.lost_vehicles(), 1 << 2);
+}
+
+#[test]
+fn contingency_transit_follows_the_roadmap() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    // An open contingency route for the loss of vehicle 0: from (0, 0) home to (-20, 0). From
+    // the end of leg 1, (50, 50), heading north, the direct roadmap edge 2 → 1 is a U-turn that
+    // node 2 is too tight for, so the transit goes 2 → 3 → 0 (a straight transit would cut the
+    // diagonal).
+    let mut route = heapless::Vec::new();
+    for (k, p) in [[0.0, 0.0], [-20.0, 0.0]].iter().enumerate() {
+        let t = [0.0, 2.5][k];
+        route
+            .push(sortie_core::mission::Waypoint {
+                pos: [p[0], p[1], 30.0],
+                t,
+                speed: 8.0,
+                half_width: 7.0,
+            })
+            .unwrap();
+    }
+    let c = sortie_core::mission::Contingency { lost: 0, route };
+    let w = World {
+        commands: vec![(10.0, Command::VehicleLost(0))],
+        ..Default::default()
+    };
+    let run = fly(&m, &[c], &w, 50.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    let r: Vec<[f32; 2]> = run
+        .ap
+        .mission()
+        .route
+        .iter()
+        .map(|w| [w.pos[0], w.pos[1]])
+        .collect();
+    assert_eq!(
+        r[1..],
+        [[50.0, 50.0], [0.0, 50.0], [0.0, 0.0], [-20.0, 0.0]]
+    );
+    assert!(near(final_pos(&run), [-20.0, 0.0, 30.0], 2.0));
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::Contingency {
+            lost: 0,
+            waypoints: 5
+        }
+    )));
 }
 
 #[test]
