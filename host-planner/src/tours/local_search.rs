@@ -53,10 +53,17 @@ impl<'a> LocalSearch<'a> {
             for &v in order {
                 self.push(v);
             }
+            // Every move lowers the cost by more than `eps`; the cap only guards against
+            // rounding pathologies.
+            let mut budget = 1000 * n;
             while let Some(a) = self.queue.pop_front() {
                 self.queued[a] = false;
                 if self.two_opt(a) || self.or_opt(a) {
                     self.push(a);
+                    budget -= 1;
+                    if budget == 0 {
+                        break;
+                    }
                 }
             }
         }

@@ -125,7 +125,10 @@ impl Matrix {
         (0..self.n).all(|i| {
             (i + 1..self.n).all(|j| {
                 let (a, b) = (self.get(i, j), self.get(j, i));
-                a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+                a == b
+                    || (a.is_finite()
+                        && b.is_finite()
+                        && (a - b).abs() <= 1e-12 * a.abs().max(b.abs()))
             })
         })
     }

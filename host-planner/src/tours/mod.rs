@@ -17,3 +17,7 @@ mod minmax;
 pub use minmax::{
     MINMAX_EPOCH, MinMaxError, MinMaxObjective, MinMaxOptions, MinMaxSolution, solve_minmax,
 };
+mod nea;
+mod regions;
+pub use nea::{Exchange, NeaOptions, NeaResult, NeaStop, nea};
+pub use regions::{kvrd, nearest_centroid, strip_adjacency, urd};
