@@ -124,6 +124,20 @@ pub enum SimError {
     },
 }
 
+impl SimError {
+    /// The input index of the mission the error is about, if it is about one.
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            Self::Decode { index, .. }
+            | Self::BadPeriod { index, .. }
+            | Self::PeriodMismatch { index, .. }
+            | Self::Invalid { index, .. } => Some(*index),
+            Self::DuplicateVehicle { second, .. } => Some(*second),
+            Self::Empty | Self::TooManyVehicles(_) => None,
+        }
+    }
+}
+
 /// One prepared mission: decoded, with its route geometry and limits.
 #[derive(Debug, Clone)]
 struct Entry {

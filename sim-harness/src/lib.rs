@@ -17,6 +17,7 @@ pub mod grid;
 pub mod math;
 pub mod metrics;
 pub mod montecarlo;
+pub mod report;
 pub mod route;
 pub mod scenario;
 pub mod seed;

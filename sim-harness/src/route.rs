@@ -3,7 +3,7 @@
 //! horizontally), and waypoint passage detection for arrival-time errors.
 
 use crate::grid::{Segment, SegmentGrid};
-use crate::math::{V3, dot, from_f32, norm, norm_xy, sub};
+use crate::math::{V3, dot, from_f32, sub};
 
 /// Cell size of the route distance grid, metres.
 const ROUTE_CELL: f64 = 4.0;
@@ -13,13 +13,29 @@ const ROUTE_CELL: f64 = 4.0;
 pub struct RouteGeometry {
     points: Vec<V3>,
     times: Vec<f64>,
+    /// Per waypoint `k ≥ 1`: lateral capture distance of leg `k−1 → k` for look-ahead passages.
+    gates: Vec<f64>,
     grid: SegmentGrid,
 }
 
+/// Smallest lateral capture distance for a look-ahead passage, m.
+const MIN_GATE: f64 = 5.0;
+
+/// How many waypoints past the next one a passage may be detected (corner cutting).
+const LOOK_AHEAD: usize = 4;
+
 impl RouteGeometry {
-    /// Builds the geometry from waypoint positions and planned arrival times; cross-track errors
-    /// beyond `cap` metres are reported as `cap`.
-    pub fn new(points: Vec<V3>, times: Vec<f64>, cap: f64) -> Self {
+    /// Builds the geometry from waypoint positions, planned arrival times and corridor
+    /// half-widths (of the leg starting at each waypoint); cross-track errors beyond `cap` metres
+    /// are reported as `cap`.
+    pub fn new(points: Vec<V3>, times: Vec<f64>, half_widths: &[f64], cap: f64) -> Self {
+        let gates = (0..points.len())
+            .map(|k| {
+                k.checked_sub(1)
+                    .and_then(|i| half_widths.get(i))
+                    .map_or(MIN_GATE, |h| h.max(MIN_GATE))
+            })
+            .collect();
         let mut segs: Vec<Segment> = points
             .windows(2)
             .map(|w| Segment {
@@ -41,6 +57,7 @@ impl RouteGeometry {
         Self {
             points,
             times,
+            gates,
             grid,
         }
     }
@@ -49,7 +66,8 @@ impl RouteGeometry {
     pub fn from_waypoints(route: &[sortie_core::mission::Waypoint], cap: f64) -> Self {
         let points = route.iter().map(|w| from_f32(w.pos)).collect();
         let times = route.iter().map(|w| f64::from(w.t)).collect();
-        Self::new(points, times, cap)
+        let widths: Vec<f64> = route.iter().map(|w| f64::from(w.half_width)).collect();
+        Self::new(points, times, &widths, cap)
     }
 
     /// Waypoint positions.
@@ -79,7 +97,10 @@ impl RouteGeometry {
 /// Waypoint 0 is reached at launch. Waypoint `j ≥ 1` is passed when the position's projection on
 /// the leg `j−1 → j` reaches the leg's end (the vehicle crosses the plane through the waypoint
 /// normal to the incoming leg; legs with a horizontal part use the horizontal projection). A
-/// zero-length leg (a hold at one place) is passed together with the previous waypoint.
+/// zero-length leg (a hold at one place) is passed together with the previous waypoint. A vehicle
+/// that cuts a corner never crosses the corner's plane: so a later waypoint `k` (up to
+/// [`LOOK_AHEAD`] ahead) also counts as passed when its plane is crossed within the leg's lateral
+/// gate (its corridor half-width, at least 5 m), and the waypoints skipped over stay unreached.
 #[derive(Debug, Clone, Default)]
 pub struct Passage {
     next: usize,
@@ -91,34 +112,57 @@ impl Passage {
         self.next
     }
 
+    /// Whether `p` is past waypoint `k`'s plane; `gated` also requires it to be within the leg's
+    /// lateral gate.
+    #[inline]
+    fn past(route: &RouteGeometry, k: usize, p: V3, gated: bool) -> bool {
+        let pts = &route.points;
+        let (Some(&a), Some(&b)) = (k.checked_sub(1).and_then(|i| pts.get(i)), pts.get(k)) else {
+            return k == 0;
+        };
+        let d = sub(b, a);
+        let rel = sub(p, a);
+        let h2 = d[0] * d[0] + d[1] * d[1];
+        let (along, len2, lat2) = if h2 > 1e-6 {
+            let along = rel[0] * d[0] + rel[1] * d[1];
+            let cross = rel[0] * d[1] - rel[1] * d[0];
+            (along, h2, cross * cross / h2)
+        } else {
+            let l2 = dot(d, d);
+            if l2 <= 1e-6 {
+                // Zero-length leg (a hold at the previous waypoint): passed with its predecessor,
+                // never by look-ahead.
+                return !gated;
+            }
+            let along = dot(rel, d);
+            (along, l2, dot(rel, rel) - along * along / l2)
+        };
+        if along < len2 {
+            return false;
+        }
+        let gate = route.gates.get(k).copied().unwrap_or(MIN_GATE);
+        !gated || lat2 <= gate * gate
+    }
+
     /// Records every waypoint passed at time `t` at position `p` into `errors` (actual − planned
     /// time). `errors` has one slot per waypoint.
     #[inline]
     pub fn update(&mut self, route: &RouteGeometry, p: V3, t: f64, errors: &mut [f64]) {
-        let pts = &route.points;
-        while self.next < pts.len() {
+        let n = route.points.len();
+        while self.next < n {
             let j = self.next;
-            let passed = if j == 0 {
-                true
+            let hit = if Self::past(route, j, p, false) {
+                Some(j)
             } else {
-                let a = pts[j - 1];
-                let d = sub(pts[j], a);
-                let rel = sub(p, a);
-                let h = norm_xy(d);
-                if h > 1e-3 {
-                    (rel[0] * d[0] + rel[1] * d[1]) >= h * h
-                } else {
-                    let l = norm(d);
-                    l <= 1e-3 || dot(rel, d) >= l * l
-                }
+                (j + 1..n.min(j + 1 + LOOK_AHEAD)).find(|&k| Self::past(route, k, p, true))
             };
-            if !passed {
+            let Some(k) = hit else {
                 break;
-            }
-            if let (Some(e), Some(tp)) = (errors.get_mut(j), route.times.get(j)) {
+            };
+            if let (Some(e), Some(tp)) = (errors.get_mut(k), route.times.get(k)) {
                 *e = t - tp;
             }
-            self.next += 1;
+            self.next = k + 1;
         }
     }
 }
@@ -135,7 +179,7 @@ mod tests {
             [50.0, 50.0, 30.0],
             [0.0, 50.0, 30.0],
         ];
-        RouteGeometry::new(pts, vec![0.0, 5.0, 10.0, 12.0, 17.0], 30.0)
+        RouteGeometry::new(pts, vec![0.0, 5.0, 10.0, 12.0, 17.0], &[10.0; 5], 30.0)
     }
 
     #[test]
@@ -160,5 +204,27 @@ mod tests {
         p.update(&r, [49.0, 50.5, 30.0], 10.2, &mut e);
         assert_eq!(p.next(), 4, "the hold waypoint passes with its predecessor");
         assert!((e[3] + 1.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_cut_corner_is_skipped_not_blocking() {
+        let r = square();
+        let mut p = Passage::default();
+        let mut e = vec![f64::NAN; 5];
+        p.update(&r, [0.0, 0.0, 30.0], 0.0, &mut e);
+        p.update(&r, [50.5, 0.0, 30.0], 5.0, &mut e);
+        assert_eq!(p.next(), 2);
+        // Turns left 2 m before the corner (50, 50): never reaches y = 50, but flies the top leg.
+        p.update(&r, [49.0, 48.0, 30.0], 9.8, &mut e);
+        assert_eq!(p.next(), 2);
+        p.update(&r, [45.0, 49.0, 30.0], 10.4, &mut e);
+        assert_eq!(p.next(), 2, "(45, 49) is not past the top leg's end yet");
+        p.update(&r, [-0.5, 49.5, 30.0], 17.0, &mut e);
+        assert_eq!(p.next(), 5);
+        assert!(
+            e[2].is_nan() && e[3].is_nan(),
+            "the cut corner stays unreached"
+        );
+        assert!((e[4] - 0.0).abs() < 1e-12);
     }
 }

@@ -1,10 +1,32 @@
-//! `sortie inspect` (scaffolding: replaced by the issue that builds it).
+//! `sortie inspect <BLOB>`: print what a mission blob holds. Thin: decoding is `sortie_core`, the
+//! summary and its text form are `sortie_sim::summary` / `sortie_sim::report`.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
 
 /// Arguments of `sortie inspect`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The mission blob.
+    #[arg(value_name = "BLOB")]
+    blob: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
 
 /// Runs `sortie inspect`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`sortie inspect` is not built yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let name = args.blob.display().to_string();
+    let bytes = std::fs::read(&args.blob).with_context(|| format!("{name}: cannot read"))?;
+    let mission = sortie_core::mission::decode(&bytes)
+        .map_err(|e| anyhow::anyhow!("{name}: not a valid mission blob: {e}"))?;
+    let summary = sortie_sim::summary::summarize(&mission, &bytes);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print!("{}", sortie_sim::report::summary_text(&summary));
+    }
+    Ok(())
 }
