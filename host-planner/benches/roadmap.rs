@@ -1,4 +1,121 @@
+//! Roadmap benchmark: per real map, the median over several runs of each stage (buffer,
+//! free_space, voronoi, filter) and of the total, the counts before and after filtering, and the
+//! process's peak memory. Run with `cargo xtask bench roadmap` (release profile).
+//!
+//! Set `SORTIE_BENCH_RUNS` to change the number of runs (default 7).
+
+use sortie_planner::budget::ErrorBudget;
+use sortie_planner::map;
+use sortie_planner::roadmap::{self, RoadmapParams};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn data(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../data/maps")
+        .join(rel)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn peak_rss_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |kib| kib / 1024.0)
+}
+
 fn main() {
-    eprintln!("benchmark not built yet");
-    std::process::exit(1)
+    let runs: usize = std::env::var("SORTIE_BENCH_RUNS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(7)
+        .max(1);
+    let et1 = ErrorBudget::default().et1();
+    let params = RoadmapParams::default();
+    let maps = [
+        "prague-bubenec.geojson",
+        "leeds-campus.geojson",
+        "leeds-campus.osm.pbf",
+        "kirchberg.osm",
+        "karhula.osm.pbf",
+    ];
+    println!(
+        "roadmap benchmark: et1 = {et1} m, grid {} m, {runs} runs, medians in ms",
+        params.grid_m
+    );
+    println!(
+        "{:<24} {:>6} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9}",
+        "map",
+        "obst",
+        "sites",
+        "load",
+        "buffer",
+        "free",
+        "voronoi",
+        "filter",
+        "b->f tot",
+        "vd edges",
+        "cand",
+        "edges",
+        "nodes",
+        "peak MiB"
+    );
+    for m in maps {
+        let path = data(m);
+        let t = Instant::now();
+        let md = match map::load(&path) {
+            Ok(md) => md,
+            Err(e) => {
+                println!("{m:<24} load failed: {e}");
+                continue;
+            }
+        };
+        let load_ms = t.elapsed().as_secs_f64() * 1e3;
+        let mut stages: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+        let mut totals = Vec::new();
+        let mut last = None;
+        for _ in 0..runs {
+            let t = Instant::now();
+            let b = roadmap::build(&md, et1, &params).expect("roadmap builds on the real maps");
+            totals.push(t.elapsed().as_secs_f64() * 1e3);
+            for (k, v) in &b.stage_ms {
+                stages.entry(k.clone()).or_default().push(*v);
+            }
+            last = Some(b);
+        }
+        let b = last.expect("runs >= 1");
+        let st = |k: &str| median(stages.get(k).cloned().unwrap_or_default());
+        println!(
+            "{:<24} {:>6} {:>7} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>9.1} {:>9.1} {:>8} {:>7} {:>7} {:>6} {:>9.1}",
+            m,
+            md.obstacles.len(),
+            b.voronoi_sites,
+            load_ms,
+            st("buffer"),
+            st("free_space"),
+            st("voronoi"),
+            st("filter"),
+            median(totals),
+            b.stats.voronoi_edges,
+            b.stats.candidates,
+            b.stats.edges,
+            b.stats.nodes,
+            peak_rss_mib()
+        );
+    }
+    println!("(b->f tot = buffer -> free space -> Voronoi -> filter, the whole roadmap::build)");
 }

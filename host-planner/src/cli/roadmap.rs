@@ -205,7 +205,10 @@ fn report(
         r.turn_vmax_mps,
         r.turn_amax_mps2,
     );
-    let total: f64 = b.stage_ms.values().sum();
+    let total: f64 = ["buffer", "free_space", "voronoi", "filter"]
+        .iter()
+        .filter_map(|k| b.stage_ms.get(*k))
+        .sum();
     let (w, s) = map.frame.to_lonlat([map.area[0], map.area[1]]);
     let (e, n) = map.frame.to_lonlat([map.area[2], map.area[3]]);
     json!({

@@ -35,7 +35,8 @@ pub struct RoadmapBuild {
     pub roadmap: Roadmap,
     /// Counts before and after each filter.
     pub stats: FilterStats,
-    /// Wall time per stage, milliseconds (`buffer`, `free_space`, `voronoi`, `filter`).
+    /// Wall time per stage, milliseconds (`buffer`, `free_space`, `voronoi`, `filter`; and
+    /// `voronoi_sweep`, the part of `voronoi` spent in boostvoronoi's sweep).
     pub stage_ms: BTreeMap<String, f64>,
     /// Free-space boundary segments fed to the Voronoi (the buffered boundary vertices).
     pub voronoi_sites: usize,
@@ -138,6 +139,7 @@ pub fn build(
     )?;
     let raw_voronoi = vd.raw.clone();
     lap("voronoi", &mut stage_ms);
+    stage_ms.insert("voronoi_sweep".into(), vd.build_ms);
 
     let (roadmap, stats) = filter::filter(
         vd,
@@ -164,4 +166,76 @@ pub fn build(
         voronoi_sites: sites.seg.len(),
         buffer_distance_m,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geo::{LineString, Polygon};
+
+    fn poly(pts: &[(f64, f64)]) -> Polygon<f64> {
+        let mut v = pts.to_vec();
+        v.push(pts[0]);
+        Polygon::new(LineString::from(v), vec![])
+    }
+
+    fn passes_near(r: &Roadmap, p: [f64; 2], tol: f64) -> bool {
+        r.edges.iter().any(|e| {
+            e.polyline
+                .windows(2)
+                .any(|w| geom::point_segment(p, w[0], w[1]) < tol)
+        })
+    }
+
+    #[test]
+    fn corridor_between_two_arms_of_one_obstacle_is_kept_when_it_joins_two_regions() {
+        // A U open to the north with a small obstacle C in its slot: the channel above C lies
+        // between two parts of the same obstacle, but it joins the loop around C to the outside.
+        let u = poly(&[
+            (0.0, 0.0),
+            (100.0, 0.0),
+            (100.0, 100.0),
+            (70.0, 100.0),
+            (70.0, 20.0),
+            (30.0, 20.0),
+            (30.0, 100.0),
+            (0.0, 100.0),
+        ]);
+        let c = poly(&[(45.0, 30.0), (55.0, 30.0), (55.0, 40.0), (45.0, 40.0)]);
+        let m = MapData::from_polygons(vec![u.clone(), c], 30.0, None);
+        let b = build(&m, 2.0, &RoadmapParams::default()).unwrap();
+        assert!(passes_near(&b.roadmap, [50.0, 80.0], 0.5), "{:?}", b.stats);
+        assert!(
+            passes_near(&b.roadmap, [50.0, 26.0], 1.5),
+            "loop around C kept"
+        );
+        assert_eq!(b.stats.components, 1);
+        // Without C the slot is a pocket of the U alone: its axis separates the U from itself.
+        let m = MapData::from_polygons(vec![u], 30.0, None);
+        let b = build(&m, 2.0, &RoadmapParams::default()).unwrap();
+        assert!(!passes_near(&b.roadmap, [50.0, 60.0], 0.5), "{:?}", b.stats);
+        assert!(b.stats.dropped_self_separating > 0);
+    }
+
+    #[test]
+    fn two_squares_give_a_corridor_with_exact_clearance() {
+        let a = poly(&[(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)]);
+        let c = poly(&[(30.0, 0.0), (40.0, 0.0), (40.0, 10.0), (30.0, 10.0)]);
+        let m = MapData::from_polygons(vec![a, c], 30.0, None);
+        let p = RoadmapParams::default();
+        let b = build(&m, 2.0, &p).unwrap();
+        // The corridor x = 20 between the squares: clearance 10 - buffer distance.
+        let e = b
+            .roadmap
+            .edges
+            .iter()
+            .find(|e| e.polyline.iter().all(|q| (q[0] - 20.0).abs() < 1e-6))
+            .expect("a straight corridor edge at x = 20");
+        let want = 10.0 - p.buffer_distance(2.0);
+        assert!(
+            (e.clearance - want).abs() < p.grid_m,
+            "{} vs {want}",
+            e.clearance
+        );
+    }
 }

@@ -156,6 +156,8 @@ pub struct VoronoiOut {
     pub edges: Vec<VEdge>,
     /// Every primary finite edge as a polyline (for the Voronoi figure).
     pub raw: Vec<Vec<[f64; 2]>>,
+    /// Time spent in the sweep itself (boostvoronoi), milliseconds.
+    pub build_ms: f64,
 }
 
 /// Failure inside the Voronoi builder.
@@ -252,6 +254,7 @@ pub fn build(
         .grid
         .iter()
         .map(|s| Line::new(Point::new(s[0][0], s[0][1]), Point::new(s[1][0], s[1][1])));
+    let t0 = std::time::Instant::now();
     let diagram = Builder::<i32>::default()
         .with_segments(lines)
         .map_err(err)?
@@ -264,6 +267,7 @@ pub fn build(
             .map(|v| [v.x() * grid_m, v.y() * grid_m])
             .collect(),
         vertex_clearance: vec![f64::NAN; diagram.vertices().len()],
+        build_ms: t0.elapsed().as_secs_f64() * 1e3,
         ..VoronoiOut::default()
     };
     let site_point = |s: Site| match s {
