@@ -163,6 +163,30 @@ enum FallbackCause {
     Breach,
 }
 
+/// The hold pattern around `centre`, `dt` seconds into the hold: a hover-capable vehicle holds
+/// the point; a fixed-wing, which cannot fly slower than vmin, circles it anticlockwise at vmin
+/// on the tightest comfortable circle, radius `1.25·vmin²/amax` (80 % of amax), entered at the
+/// angle `a0` where the circle's direction matches the vehicle's heading. The circle is centred
+/// on the centreline, so the corridor it needs is that radius plus the tracking error.
+fn hold_pattern(
+    p: &crate::mission::VehicleProfile,
+    centre: &[f32; 3],
+    a0: f32,
+    dt: f32,
+) -> ([f32; 3], [f32; 3]) {
+    if p.hover || p.vmin <= 0.0 || p.amax <= 0.0 {
+        return (*centre, [0.0; 3]);
+    }
+    let r = 1.25 * p.vmin * p.vmin / p.amax;
+    let w = p.vmin / r;
+    let a = a0 + w * dt.max(0.0);
+    let (s, c) = (libm::sinf(a), libm::cosf(a));
+    (
+        [centre[0] + r * c, centre[1] + r * s, centre[2]],
+        [-r * w * s, r * w * c, 0.0],
+    )
+}
+
 /// Vertical climb/descent rate used for layer changes, m/s.
 pub const LAYER_RATE: f32 = 2.0;
 /// Distance to the final waypoint within which a route counts as completed, m (at least).
@@ -183,12 +207,18 @@ pub struct Autopilot {
     time_offset: f32,
     /// While holding: the hold point and the mission time the hold began.
     hold: Option<([f32; 3], f32)>,
+    /// Entry angle of the fixed-wing hold circle.
+    hold_angle: f32,
+    /// A `Resume` was commanded and waits for the hold circle to face along the leg.
+    resume_pending: bool,
     fallback: Option<FallbackCause>,
     /// Mission time since which no conflict has been predicted (while in conflict fallback).
     clear_since: Option<f32>,
     /// Commanded altitude (slews between layers at [`LAYER_RATE`]); NaN until first used.
     z_cmd: f32,
     breach_handled: bool,
+    /// Whether the reference altitude is overridden by the fallback layer.
+    layer_override: bool,
     link_lost: bool,
     /// Mission time of the last fresh position update.
     last_fix: Option<f32>,
@@ -234,10 +264,13 @@ impl Autopilot {
             events: EventLog::new(),
             time_offset: 0.0,
             hold: None,
+            hold_angle: 0.0,
+            resume_pending: false,
             fallback: None,
             clear_since: None,
             z_cmd: 0.0,
             breach_handled: false,
+            layer_override: false,
             link_lost: false,
             last_fix: None,
             started_at: None,
@@ -288,10 +321,12 @@ impl Autopilot {
         self.planner.build(&self.mission.roadmap);
         self.time_offset = 0.0;
         self.hold = None;
+        self.resume_pending = false;
         self.fallback = None;
         self.clear_since = None;
         self.z_cmd = f32::NAN;
         self.breach_handled = false;
+        self.layer_override = false;
         self.link_lost = false;
         self.last_fix = None;
         self.started_at = None;
@@ -367,6 +402,9 @@ impl Autopilot {
         if let Some(c) = input.command {
             self.command(c, input, &pos, &vel, &mut alarms);
         }
+
+        // A pending resume leaves the hold once the vehicle faces along the leg again.
+        self.try_resume(t);
 
         // 3. Link-loss failsafe.
         if self.link_lost && self.is_flying_route() {
@@ -556,11 +594,8 @@ impl Autopilot {
                 }
             }
             Command::Resume => {
-                if let (FlightState::Hold, Some((_, since))) = (self.state, self.hold) {
-                    self.time_offset += t - since;
-                    self.hold = None;
-                    self.breach_handled = false;
-                    self.set_state(t, FlightState::Follow);
+                if self.state == FlightState::Hold && self.hold.is_some() {
+                    self.resume_pending = true;
                     true
                 } else {
                     false
@@ -637,6 +672,34 @@ impl Autopilot {
         true
     }
 
+    /// Leaves a hold after a `Resume` command: at once for a hover-capable vehicle; for a
+    /// fixed-wing when its hold circle next passes the entry angle, where it flies along the leg
+    /// (resuming mid-circle would point it the wrong way). The route is re-timed by the length
+    /// of the hold.
+    fn try_resume(&mut self, t: f32) {
+        let (FlightState::Hold, true, Some((_, since))) =
+            (self.state, self.resume_pending, self.hold)
+        else {
+            return;
+        };
+        let p = &self.mission.profile;
+        let aligned = if p.hover || p.vmin <= 0.0 || p.amax <= 0.0 {
+            true
+        } else {
+            let r = 1.25 * p.vmin * p.vmin / p.amax;
+            let lap = core::f32::consts::TAU * r / p.vmin;
+            let into = libm::fmodf((t - since).max(0.0), lap);
+            into < p.period * 1.5
+        };
+        if aligned {
+            self.resume_pending = false;
+            self.time_offset += t - since;
+            self.hold = None;
+            self.breach_handled = false;
+            self.set_state(t, FlightState::Follow);
+        }
+    }
+
     /// Where the vehicle leaves its route now (for a transit or the return).
     fn departure(&mut self, t: f32, pos: &[f32; 3]) -> replan::Departure {
         let phase = self.reference_point(t).phase;
@@ -688,7 +751,14 @@ impl Autopilot {
                     (Some(a), Some(b)) => crate::geometry::closest_on_segment(pos, &a.pos, &b.pos),
                     _ => r.pos,
                 };
+                let heading = match (route.get(leg), route.get(leg + 1)) {
+                    (Some(a), Some(b)) => [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]],
+                    _ => [0.0, 1.0],
+                };
+                // Anticlockwise circle: direction (−sin a, cos a) equals the heading at a0.
+                self.hold_angle = libm::atan2f(-heading[0], heading[1]);
                 self.hold = Some((point, t));
+                self.resume_pending = false;
                 self.set_state(t, FlightState::Hold);
             }
             FailsafeAction::ClimbToFallback => {
@@ -768,6 +838,8 @@ impl Autopilot {
                     let _ = self.mission.route.push(Waypoint { t: t + 1.0, ..w });
                 }
                 self.hold = Some(([pos[0], pos[1], z], t));
+                self.resume_pending = false;
+                self.hold_angle = 0.0;
                 self.set_state(t, FlightState::Hold);
             }
         }
@@ -808,14 +880,15 @@ impl Autopilot {
 
     /// The reference at mission time `t`, honouring holds and the hold time offset.
     fn reference_point(&mut self, t: f32) -> RefPoint {
-        if let (FlightState::Hold, Some((p, _))) = (self.state, self.hold) {
+        if let (FlightState::Hold, Some((p, since))) = (self.state, self.hold) {
             let phase = self
                 .reference
                 .at(&self.mission.route, self.hold_route_time())
                 .phase;
+            let (pos, vel) = hold_pattern(&self.mission.profile, &p, self.hold_angle, t - since);
             return RefPoint {
-                pos: p,
-                vel: [0.0; 3],
+                pos,
+                vel,
                 phase: if phase == Phase::After {
                     Phase::OnLeg(self.leg_index(phase))
                 } else {
@@ -854,7 +927,9 @@ impl Autopilot {
             self.z_cmd += vec3::clampf(dz, -dz_max, dz_max);
             r.vel[2] = (self.z_cmd - before) / self.mission.profile.period;
         }
-        if (self.z_cmd - target).abs() < 1e-3 && (before - target).abs() >= 1e-3 {
+        if overriding != self.layer_override {
+            // Logged when the target layer changes (fallback on or off), not on arrival.
+            self.layer_override = overriding;
             self.events
                 .push(self.last_t, EventKind::Layer { altitude: target });
         }
@@ -874,16 +949,42 @@ impl Autopilot {
 
     /// Horizontal distance of `x` from the centreline of leg `i`, and the leg's half-width.
     /// Cross-track is measured horizontally: a layer change is not a corridor excursion.
-    fn leg_geometry(&self, i: usize, x: &[f32; 3]) -> (f32, f32) {
+    fn one_leg(&self, i: usize, x: &[f32; 3]) -> Option<(f32, f32)> {
         let route = &self.mission.route;
         let flat = |p: &[f32; 3]| [p[0], p[1], 0.0];
-        match (route.get(i), route.get(i + 1)) {
-            (Some(a), Some(b)) => (
-                crate::geometry::segment_distance(&flat(x), &flat(&a.pos), &flat(&b.pos)),
+        let a = route.get(i)?;
+        let b = route.get(i + 1)?;
+        Some((
+            crate::geometry::segment_distance(&flat(x), &flat(&a.pos), &flat(&b.pos)),
+            a.half_width,
+        ))
+    }
+
+    /// The corridor the vehicle is in around leg `i`: the corridors of consecutive legs overlap
+    /// at their shared waypoint, so the position is judged against whichever of the previous,
+    /// current and next leg leaves it the most room (a turn that swings wide past a waypoint is
+    /// still inside the next leg's corridor). Returns (cross-track, half-width) of that leg.
+    fn leg_geometry(&self, i: usize, x: &[f32; 3]) -> (f32, f32) {
+        let sigma = self.mission.budget.e_pos;
+        let room = |(xte, hw): (f32, f32)| hw - sigma - xte;
+        let mut best: Option<(f32, f32)> = None;
+        for j in [i.checked_sub(1), Some(i), Some(i + 1)]
+            .into_iter()
+            .flatten()
+        {
+            if let Some(c) = self.one_leg(j, x)
+                && best.is_none_or(|b| room(c) > room(b))
+            {
+                best = Some(c);
+            }
+        }
+        match (best, self.mission.route.get(i)) {
+            (Some(b), _) => b,
+            (None, Some(a)) => (
+                vec3::dist(&[x[0], x[1], 0.0], &[a.pos[0], a.pos[1], 0.0]),
                 a.half_width,
             ),
-            (Some(a), None) => (vec3::dist(&flat(x), &flat(&a.pos)), a.half_width),
-            _ => (0.0, f32::INFINITY),
+            (None, None) => (0.0, f32::INFINITY),
         }
     }
 }

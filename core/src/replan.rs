@@ -165,8 +165,12 @@ pub fn prefix_transit(
     let extra = m.budget.e_pos + m.budget.e_wind;
     let mut path: Vec<u16, MAX_NODES> = Vec::new();
     let via_roadmap = !m.roadmap.nodes.is_empty()
-        && match (nearest_node(m, &dep.ahead.pos), nearest_node(m, &first.pos)) {
-            (Some(start), Some(goal)) => {
+        && vec3::dist(&dep.ahead.pos, &first.pos) > SAME_POINT
+        && match (
+            nearest_node_ahead(m, &dep.ahead.pos, dep.heading),
+            nearest_node(m, &first.pos),
+        ) {
+            (Some(start), Some(goal)) if start != goal => {
                 let sp = m
                     .roadmap
                     .nodes
@@ -209,7 +213,7 @@ pub fn prefix_transit(
         last = Some((tp, p));
         Ok(())
     };
-    push(route, dep.pos, dep.half_width)?;
+    push(route, [dep.pos[0], dep.pos[1], dep.z], dep.half_width)?;
     push(
         route,
         [dep.ahead.pos[0], dep.ahead.pos[1], dep.z],
@@ -249,6 +253,28 @@ pub fn prefix_transit(
     Ok(nodes)
 }
 
+/// The roadmap node nearest (horizontally) to `p` that is not behind a vehicle moving along
+/// `heading` (so leaving the route never starts with a U-turn); the nearest of all if every
+/// node is behind or `heading` is zero.
+pub fn nearest_node_ahead(m: &Mission, p: &[f32; 3], heading: [f32; 2]) -> Option<u16> {
+    let hn = libm::hypotf(heading[0], heading[1]);
+    if hn <= 1e-6 {
+        return nearest_node(m, p);
+    }
+    let mut best: Option<(f32, u16)> = None;
+    for (i, n) in m.roadmap.nodes.iter().enumerate() {
+        let (dx, dy) = (n.pos[0] - p[0], n.pos[1] - p[1]);
+        if (dx * heading[0] + dy * heading[1]) / hn < -SAME_POINT {
+            continue;
+        }
+        let d = libm::hypotf(dx, dy);
+        if best.is_none_or(|(b, _)| d < b) {
+            best = Some((d, u16::try_from(i).unwrap_or(u16::MAX)));
+        }
+    }
+    best.map(|(_, i)| i).or_else(|| nearest_node(m, p))
+}
+
 /// The roadmap node nearest (horizontally) to `p`.
 pub fn nearest_node(m: &Mission, p: &[f32; 3]) -> Option<u16> {
     let mut best: Option<(f32, u16)> = None;
@@ -278,7 +304,7 @@ pub fn return_to_base(
     z: f32,
     t: f32,
 ) -> Result<(u16, f32), RouteError> {
-    let start = nearest_node(m, &ahead.pos).ok_or(RouteError::EmptyRoadmap)?;
+    let start = nearest_node_ahead(m, &ahead.pos, heading).ok_or(RouteError::EmptyRoadmap)?;
     let sp = m
         .roadmap
         .nodes
@@ -330,7 +356,7 @@ pub fn return_to_base(
             })
             .map_err(|_| RouteError::PathTooLong)
     };
-    push(route, *pos, current_half_width)?;
+    push(route, [pos[0], pos[1], z], current_half_width)?;
     push(route, [ahead.pos[0], ahead.pos[1], z], current_half_width)?;
     for (k, &n) in path.iter().enumerate() {
         let node = road

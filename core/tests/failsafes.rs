@@ -179,12 +179,22 @@ fn breach_holds_on_the_centreline_then_resumes_retimed() {
             ..
         }
     )));
-    // While holding, the vehicle sits on leg 1's centreline (x = 50) near y of the kick.
-    let at_18 = run.track.iter().find(|(t, _)| *t >= 18.0).unwrap().1;
-    assert!(
-        (at_18[0] - 50.0).abs() < 0.1,
-        "not on the centreline: {at_18:?}"
-    );
+    // While holding, the fixed-wing circles a point of leg 1's centreline (x = 50) at vmin on
+    // a circle of radius 1.25·vmin²/amax = 3.125 m.
+    let lap = 2.0 * std::f32::consts::PI * 3.125 / 5.0;
+    let held: Vec<[f32; 3]> = run
+        .track
+        .iter()
+        .filter(|(t, _)| (14.0..14.0 + lap).contains(t))
+        .map(|s| s.1)
+        .collect();
+    let cx = held.iter().map(|p| p[0]).sum::<f32>() / held.len() as f32;
+    let cy = held.iter().map(|p| p[1]).sum::<f32>() / held.len() as f32;
+    assert!((cx - 50.0).abs() < 0.3, "circle centre x {cx}");
+    for p in &held {
+        let r = ((p[0] - cx).powi(2) + (p[1] - cy).powi(2)).sqrt();
+        assert!((2.5..4.0).contains(&r), "radius {r} at {p:?}");
+    }
     // Re-timed: the route ends ~11 s (the hold) after its planned end (26 s).
     let done = run.done_at.unwrap();
     assert!(done > 26.0 + 10.0 && done < 26.0 + 12.5, "done at {done}");
