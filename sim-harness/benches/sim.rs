@@ -1,6 +1,6 @@
 //! Simulation speed: vehicle-steps per second for fleets of 1, 4 and 16 vehicles on 1 and 2
-//! threads, every part switched on (core step, vehicle model, steady wind + the paper's gust,
-//! GPS error with CEP 2 m, clearance to true obstacles, cross-track, separation, metrics).
+//! threads, every part switched on (core step with neighbour reports, vehicle model, the paper's
+//! gust, GPS error with CEP 2 m, clearance to true obstacles, cross-track, separation, metrics).
 //!
 //! Run: `cargo bench -p sortie-sim --bench sim` (or `cargo xtask bench sim`).
 
@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use sortie_core::autopilot::{Autopilot, StepInput};
 use sortie_core::mission::{Mission, VehicleProfile};
-use sortie_sim::scenario::{mission, timed_route};
+use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 use sortie_sim::{
     Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, WindConfig, World, WorldOptions, monte_carlo,
 };
@@ -36,7 +36,12 @@ fn fleet_missions(n: usize) -> (Vec<Mission>, World) {
     let mut obstacles = Vec::new();
     for k in 0..n {
         let x0 = 320.0 * k as f32;
-        let route = timed_route(&lawnmower(x0, 10, 200.0, p.alt_nominal), &p, 10.0, 0.0);
+        let route = timed_route(
+            &lawnmower(x0, 10, 200.0, p.alt_nominal),
+            &p,
+            OPEN_FIELD_HALF_WIDTH,
+            0.0,
+        );
         missions.push(mission(k as u8, n as u8, p, &route).expect("valid bench mission"));
         // Buildings around the survey area, 15 m outside it.
         let x0 = f64::from(x0);
@@ -94,13 +99,15 @@ fn main() {
         seed: 1,
         wind: WindConfig {
             gust: Some(GustConfig::PAPER),
-            ..WindConfig::from_speed_direction(3.0, 270.0)
+            ..WindConfig::default()
         },
         gps: GpsConfig::default(),
         ..SimConfig::default()
     };
     println!("sortie-sim: vehicle-steps per second (T = 0.01 s, fixed-wing, lawnmower 10 × 200 m,");
-    println!("steady wind 3 m/s + paper gust, GPS CEP 2 m, 80 buildings per vehicle, all metrics)");
+    println!(
+        "paper gust every 20 s, GPS CEP 2 m, 80 buildings per vehicle, neighbour reports, all metrics)"
+    );
     println!();
     println!("(wall = elapsed time; cpu = vehicle-steps per CPU-second, i.e. per busy core)");
     println!();
@@ -134,7 +141,7 @@ fn main() {
             let cpu = cpu_seconds() - cpu0;
             let steps = c.vehicle_steps as f64;
             println!(
-                "{:>8} {:>7} {:>5} {:>13} {:>8.3} {:>8.2} {:>16.3e} {:>16.3e} {:>12.1}",
+                "{:>8} {:>7} {:>5} {:>13} {:>8.3} {:>8.2} {:>16.3e} {:>16.3e} {:>12.1} {:>10}",
                 n,
                 threads,
                 runs,
@@ -143,7 +150,8 @@ fn main() {
                 cpu,
                 steps / secs,
                 steps / cpu,
-                1e9 * cpu / steps
+                1e9 * cpu / steps,
+                c.incomplete_runs
             );
         }
     }

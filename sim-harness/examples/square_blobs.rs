@@ -6,7 +6,7 @@
 
 use sortie_core::mission::VehicleProfile;
 use sortie_sim::fleet::encode_blob;
-use sortie_sim::scenario::{mission, timed_route};
+use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::env::args()
@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             [0.0, 50.0, z],
             [0.0, 0.0, z],
         ];
-        let route = timed_route(&c, &p, 10.0, t0);
+        let route = timed_route(&c, &p, OPEN_FIELD_HALF_WIDTH, t0);
         let mut m = mission(id, 2, p, &route)?;
         m.origin.lat_e7 = 401_100_000; // Champaign, IL (the paper's test area)
         m.origin.lon_e7 = -882_400_000;

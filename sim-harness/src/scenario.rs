@@ -7,6 +7,11 @@
 
 use sortie_core::mission::{self, ErrorBudget, Mission, ValidationError, VehicleProfile, Waypoint};
 
+/// Corridor half-width of hand-built routes in open country, m: wide enough that the core's
+/// margin monitor (cross-track + `e_pos` against the half-width) stays quiet on the paper's
+/// corner overshoot, as in a plan whose legs run far from any obstacle.
+pub const OPEN_FIELD_HALF_WIDTH: f32 = 20.0;
+
 /// Turns sharper than this (radians) slow the vehicle to `vmin`; gentler ones are flown through.
 pub const STRAIGHT_THROUGH: f32 = 0.1745; // 10°
 

@@ -24,6 +24,15 @@ fn square_route_fixed_wing_stays_within_the_road_width() {
         v.max_cross_track
     );
     assert!(v.completed, "route not completed: {:?}", v.transitions);
+    let states: Vec<&str> = v.transitions.iter().map(|t| t.to.as_str()).collect();
+    assert_eq!(states, ["Follow", "Done"]);
+    // The core's monitor measures against the time-indexed leg, so the corner lag may raise a
+    // caution for a few steps, never a breach.
+    assert!(
+        v.alarms.margin_max != "Breach" && v.alarms.margin_max != "Warning",
+        "{:?}",
+        v.alarms
+    );
     // A corner cut on the inside leaves that waypoint unreached, and the core declares Done within
     // its arrival radius of the end, which may leave the waypoint just before it unpassed; the
     // last one counts as reached at Done.
@@ -97,8 +106,12 @@ fn paper_gust_deviation_stays_under_spec_e_wind() {
     for (steady, side, period, cruise) in cases {
         let plan = sortie_core::mission::VehicleProfile { vmax: cruise, ..p };
         let z = p.alt_nominal;
-        let route =
-            sortie_sim::scenario::timed_route(&[[0.0, 0.0, z], [1000.0, 0.0, z]], &plan, 10.0, 0.0);
+        let route = sortie_sim::scenario::timed_route(
+            &[[0.0, 0.0, z], [1000.0, 0.0, z]],
+            &plan,
+            sortie_sim::scenario::OPEN_FIELD_HALF_WIDTH,
+            0.0,
+        );
         let fleet = one(sortie_sim::scenario::mission(0, 1, p, &route).expect("valid"));
         let still = SimConfig {
             wind: steady,

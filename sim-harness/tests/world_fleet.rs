@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use sortie_core::mission::VehicleProfile;
 use sortie_sim::fleet::encode_blob;
-use sortie_sim::scenario::{mission, timed_route};
+use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 use sortie_sim::{
     Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, SimError, WindConfig, World, WorldOptions,
     run,
@@ -54,8 +54,18 @@ fn two_vehicles(z1: f32) -> Fleet {
     let p = fixed_wing();
     let z0 = p.alt_nominal;
     // Vehicle 0 flies east along y = 0, vehicle 1 north along x = 100: they cross at (100, 0).
-    let a = timed_route(&[[0.0, 0.0, z0], [200.0, 0.0, z0]], &p, 10.0, 0.0);
-    let b = timed_route(&[[100.0, -100.0, z1], [100.0, 100.0, z1]], &p, 10.0, 0.0);
+    let a = timed_route(
+        &[[0.0, 0.0, z0], [200.0, 0.0, z0]],
+        &p,
+        OPEN_FIELD_HALF_WIDTH,
+        0.0,
+    );
+    let b = timed_route(
+        &[[100.0, -100.0, z1], [100.0, 100.0, z1]],
+        &p,
+        OPEN_FIELD_HALF_WIDTH,
+        0.0,
+    );
     Fleet::from_missions(
         vec![
             mission(0, 2, p, &a).expect("a"),

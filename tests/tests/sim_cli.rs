@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 
 use sortie_core::mission::VehicleProfile;
 use sortie_sim::fleet::encode_blob;
-use sortie_sim::scenario::{mission, timed_route};
+use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 
 /// The `sortie` binary next to this test's target directory, built if needed (a no-op when fresh).
 fn sortie() -> PathBuf {
@@ -46,7 +46,8 @@ fn blobs(tag: &str) -> (PathBuf, [PathBuf; 3]) {
             [0.0, 50.0, z],
             [0.0, 0.0, z],
         ];
-        let m = mission(id, 2, p, &timed_route(&c, &p, 10.0, t0)).expect("valid mission");
+        let m = mission(id, 2, p, &timed_route(&c, &p, OPEN_FIELD_HALF_WIDTH, t0))
+            .expect("valid mission");
         let path = dir.join(format!("v{id}.blob"));
         std::fs::write(&path, encode_blob(&m).expect("encode")).expect("write blob");
         paths.push(path);

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use sortie_core::mission::{Mission, VehicleProfile};
-use sortie_sim::scenario::{mission, square, timed_route};
+use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, square, timed_route};
 use sortie_sim::{Fleet, GpsConfig, SimConfig};
 
 /// The paper's fixed-wing profile.
@@ -12,13 +12,18 @@ pub fn fixed_wing() -> VehicleProfile {
 
 /// The square of issue 2 (four 50 m legs) as a one-vehicle mission.
 pub fn square_mission(p: VehicleProfile) -> Mission {
-    mission(0, 1, p, &square(50.0, &p, 10.0)).expect("valid square mission")
+    mission(0, 1, p, &square(50.0, &p, OPEN_FIELD_HALF_WIDTH)).expect("valid square mission")
 }
 
 /// A straight eastward leg of `length` metres at the nominal altitude.
 pub fn straight_mission(p: VehicleProfile, length: f32) -> Mission {
     let z = p.alt_nominal;
-    let r = timed_route(&[[0.0, 0.0, z], [length, 0.0, z]], &p, 10.0, 0.0);
+    let r = timed_route(
+        &[[0.0, 0.0, z], [length, 0.0, z]],
+        &p,
+        OPEN_FIELD_HALF_WIDTH,
+        0.0,
+    );
     mission(0, 1, p, &r).expect("valid straight mission")
 }
 
