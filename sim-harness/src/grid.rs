@@ -439,6 +439,45 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+        /// Random worlds of integer-cornered rectangles (edges on round coordinates, the case
+        /// that broke the centre anchor) and arbitrary triangles, at random cell sizes.
+        #[test]
+        fn random_worlds_match_brute_force(
+            rects in proptest::collection::vec((0i32..40, 0i32..40, 1i32..12, 1i32..12), 1..6),
+            tris in proptest::collection::vec(proptest::array::uniform6(-10.0f64..50.0), 0..3),
+            cell in 1.0f64..6.0,
+            seed in 0u64..1000,
+        ) {
+            let mut segs = Vec::new();
+            for (k, (x, y, w, h)) in rects.iter().enumerate() {
+                let (x0, y0) = (f64::from(*x), f64::from(*y));
+                let (x1, y1) = (x0 + f64::from(*w), y0 + f64::from(*h));
+                segs.extend(ring(&[[x0, y0], [x1, y0], [x1, y1], [x0, y1]], k as u32));
+            }
+            for (k, t) in tris.iter().enumerate() {
+                segs.extend(ring(&[[t[0], t[1]], [t[2], t[3]], [t[4], t[5]]], (rects.len() + k) as u32));
+            }
+            let grid = SegmentGrid::new(&segs, true, cell, 20.0);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for i in 0..400 {
+                // Half the probes on round coordinates (on edges and corners), half anywhere.
+                let p = if i % 2 == 0 {
+                    [f64::from(rng.random_range(-5i32..60)), f64::from(rng.random_range(-5i32..60))]
+                } else {
+                    [rng.random_range(-20.0..70.0), rng.random_range(-20.0..70.0)]
+                };
+                let want = brute_signed_distance(&segs, true, p).clamp(-20.0, 20.0);
+                let got = grid.signed_distance(p);
+                // On a boundary the sign is arbitrary (the distance is 0 either way).
+                proptest::prop_assert!((want - got).abs() < 1e-9 || (want.abs() < 1e-9 && got.abs() < 1e-9),
+                    "at {:?}: grid {}, brute {}", p, got, want);
+            }
+        }
+    }
+
     #[test]
     fn empty_grid_is_far() {
         let grid = SegmentGrid::new(&[], true, 4.0, 30.0);
