@@ -7,7 +7,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use sortie_core::autopilot::{Autopilot, StepInput};
+use sortie_core::autopilot::{Autopilot, NeighbourReport, StepInput};
 use sortie_core::mission::{Mission, VehicleProfile};
 use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 use sortie_sim::{
@@ -76,22 +76,36 @@ fn cpu_seconds() -> f64 {
     (tick(14) + tick(15)) / 100.0
 }
 
-fn core_only(m: &Mission) -> f64 {
-    let mut ap = Autopilot::new(m.clone());
+fn core_only(m: &Mission, neighbours: usize) -> f64 {
+    // Neighbours far away (5 km north): reported but never in conflict.
+    let reports: Vec<NeighbourReport> = (0..neighbours)
+        .map(|i| NeighbourReport {
+            vehicle: (i + 1) as u8,
+            pos: [0.0, 5000.0 + 100.0 * i as f32, 30.0],
+            vel: [0.0; 3],
+            t: 0.0,
+        })
+        .collect();
     let end = m.route.last().map_or(0.0, |w| w.t);
     let steps = (end / m.profile.period) as usize;
-    let start = Instant::now();
-    let mut x = m.route[0].pos;
-    let mut v = [0.0f32; 3];
-    for k in 0..steps {
-        let out = ap.step(&StepInput::new(k as f32 * m.profile.period, x, v));
-        v = out.velocity_setpoint;
-        for i in 0..3 {
-            x[i] += v[i] * m.profile.period;
+    let repeats = 40;
+    let cpu0 = cpu_seconds();
+    for _ in 0..repeats {
+        let mut ap = Autopilot::new(m.clone());
+        let mut x = m.route[0].pos;
+        let mut v = [0.0f32; 3];
+        for k in 0..steps {
+            let mut input = StepInput::new(k as f32 * m.profile.period, x, v);
+            input.neighbours = &reports;
+            let out = ap.step(&input);
+            v = out.velocity_setpoint;
+            for i in 0..3 {
+                x[i] += v[i] * m.profile.period;
+            }
         }
+        black_box(x);
     }
-    black_box(x);
-    steps as f64 / start.elapsed().as_secs_f64()
+    (repeats * steps) as f64 / (cpu_seconds() - cpu0)
 }
 
 fn main() {
@@ -155,12 +169,14 @@ fn main() {
             );
         }
     }
-    let (missions, _) = fleet_missions(1);
-    let rate = core_only(&missions[0]);
+    let (missions, _) = fleet_missions(16);
     println!();
-    println!(
-        "core alone (Autopilot::step, one thread): {:.3e} steps/s, {:.1} ns/step",
-        rate,
-        1e9 / rate
-    );
+    for neighbours in [0usize, 3, 15] {
+        let rate = core_only(&missions[0], neighbours);
+        println!(
+            "core alone (Autopilot::step, {neighbours:>2} neighbour reports): {:.3e} steps per CPU-second, {:.1} ns/step",
+            rate,
+            1e9 / rate
+        );
+    }
 }

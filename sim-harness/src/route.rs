@@ -15,6 +15,9 @@ pub struct RouteGeometry {
     times: Vec<f64>,
     /// Per waypoint `k ≥ 1`: lateral capture distance of leg `k−1 → k` for look-ahead passages.
     gates: Vec<f64>,
+    /// Per waypoint `k ≥ 1`: 1 / length of leg `k−1 → k` (horizontal if it has a horizontal
+    /// part, else 3D); 0 for waypoint 0 and zero-length legs.
+    inv_lens: Vec<f64>,
     grid: SegmentGrid,
 }
 
@@ -34,6 +37,19 @@ impl RouteGeometry {
                 k.checked_sub(1)
                     .and_then(|i| half_widths.get(i))
                     .map_or(MIN_GATE, |h| h.max(MIN_GATE))
+            })
+            .collect();
+        let inv_lens = (0..points.len())
+            .map(|k| {
+                let (Some(a), Some(b)) =
+                    (k.checked_sub(1).and_then(|i| points.get(i)), points.get(k))
+                else {
+                    return 0.0;
+                };
+                let d = sub(*b, *a);
+                let h = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                let l = if h * h > 1e-6 { h } else { dot(d, d).sqrt() };
+                if l * l > 1e-6 { 1.0 / l } else { 0.0 }
             })
             .collect();
         let mut segs: Vec<Segment> = points
@@ -58,6 +74,7 @@ impl RouteGeometry {
             points,
             times,
             gates,
+            inv_lens,
             grid,
         }
     }
@@ -112,36 +129,30 @@ impl Passage {
         self.next
     }
 
-    /// Whether `p` is past waypoint `k`'s plane; `gated` also requires it to be within the leg's
-    /// lateral gate.
+    /// Where `p` is relative to the end of leg `k−1 → k`: how far past the waypoint's plane
+    /// (negative: before it) and how far from the leg's line, metres. `None` for waypoint 0 and
+    /// zero-length legs.
     #[inline]
-    fn past(route: &RouteGeometry, k: usize, p: V3, gated: bool) -> bool {
+    fn progress(route: &RouteGeometry, k: usize, p: V3) -> Option<(f64, f64)> {
         let pts = &route.points;
-        let (Some(&a), Some(&b)) = (k.checked_sub(1).and_then(|i| pts.get(i)), pts.get(k)) else {
-            return k == 0;
-        };
+        let a = *pts.get(k.checked_sub(1)?)?;
+        let (b, inv) = (*pts.get(k)?, *route.inv_lens.get(k)?);
+        if inv == 0.0 {
+            return None;
+        }
         let d = sub(b, a);
         let rel = sub(p, a);
-        let h2 = d[0] * d[0] + d[1] * d[1];
-        let (along, len2, lat2) = if h2 > 1e-6 {
-            let along = rel[0] * d[0] + rel[1] * d[1];
-            let cross = rel[0] * d[1] - rel[1] * d[0];
-            (along, h2, cross * cross / h2)
+        if d[0] * d[0] + d[1] * d[1] > 1e-6 {
+            let along = (rel[0] * d[0] + rel[1] * d[1]) * inv;
+            let cross = (rel[0] * d[1] - rel[1] * d[0]) * inv;
+            Some((along - 1.0 / inv, cross.abs()))
         } else {
-            let l2 = dot(d, d);
-            if l2 <= 1e-6 {
-                // Zero-length leg (a hold at the previous waypoint): passed with its predecessor,
-                // never by look-ahead.
-                return !gated;
-            }
-            let along = dot(rel, d);
-            (along, l2, dot(rel, rel) - along * along / l2)
-        };
-        if along < len2 {
-            return false;
+            let along = dot(rel, d) * inv;
+            Some((
+                along - 1.0 / inv,
+                (dot(rel, rel) - along * along).max(0.0).sqrt(),
+            ))
         }
-        let gate = route.gates.get(k).copied().unwrap_or(MIN_GATE);
-        !gated || lat2 <= gate * gate
     }
 
     /// Records every waypoint passed at time `t` at position `p` into `errors` (actual − planned
@@ -151,10 +162,21 @@ impl Passage {
         let n = route.points.len();
         while self.next < n {
             let j = self.next;
-            let hit = if Self::past(route, j, p, false) {
-                Some(j)
-            } else {
-                (j + 1..n.min(j + 1 + LOOK_AHEAD)).find(|&k| Self::past(route, k, p, true))
+            let hit = match Self::progress(route, j, p) {
+                // Waypoint 0 (launch) and holds pass at once.
+                None => Some(j),
+                Some((ahead, _)) if ahead >= 0.0 => Some(j),
+                // Look ahead only once within a gate's length of the corner: a vehicle that cut
+                // it is flying the next legs from there.
+                Some((ahead, _)) if ahead >= -route.gates.get(j).copied().unwrap_or(MIN_GATE) => {
+                    (j + 1..n.min(j + 1 + LOOK_AHEAD)).find(|&k| {
+                        Self::progress(route, k, p).is_some_and(|(ahead, lateral)| {
+                            ahead >= 0.0
+                                && lateral <= route.gates.get(k).copied().unwrap_or(MIN_GATE)
+                        })
+                    })
+                }
+                Some(_) => None,
             };
             let Some(k) = hit else {
                 break;
