@@ -86,6 +86,22 @@ fn main() {
             v.max_cross_track
         );
     }
+    for cruise in [10.0f32, 8.0] {
+        let plan = VehicleProfile { vmax: cruise, ..p };
+        let f = fleet(
+            mission(0, 1, p, &timed_route(&[[0.0, 0.0, z], [1000.0, 0.0, z]], &plan, OPEN_FIELD_HALF_WIDTH, 0.0))
+                .expect("mission"),
+        );
+        let cfg = SimConfig {
+            wind: WindConfig::from_speed_direction(3.0, 0.0),
+            ..calm
+        };
+        let v = run(&f, &world, &cfg).vehicles[0].clone();
+        println!(
+            "1 km straight timed at {cruise} m/s, 3 m/s crosswind: max cross-track {:.2} m, max |x − x_ref| {:.2} m, final state {}, margin max {}",
+            v.max_cross_track, v.max_tracking_error, v.final_state, v.alarms.margin_max
+        );
+    }
     let sq = fleet(mission(0, 1, p, &square(50.0, &p, OPEN_FIELD_HALF_WIDTH)).expect("mission"));
     let cfg = SimConfig {
         wind: WindConfig {
