@@ -610,13 +610,15 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
     let mut k = 0u64;
     while k < steps_max {
         t = k as f64 * dt;
-        // Neighbour reports at t: every airborne vehicle's estimate.
+        // Neighbour reports at t: every airborne vehicle's estimate (none for a lone vehicle).
         reports.clear();
-        for (i, f) in flyers.iter().enumerate() {
-            slot_of[i] = usize::MAX;
-            if f.airborne {
-                slot_of[i] = reports.len();
-                reports.push(f.report(t));
+        if n > 1 {
+            for (i, f) in flyers.iter().enumerate() {
+                slot_of[i] = usize::MAX;
+                if f.airborne {
+                    slot_of[i] = reports.len();
+                    reports.push(f.report(t));
+                }
             }
         }
         let mut active = 0;
