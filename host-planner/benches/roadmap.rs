@@ -38,6 +38,21 @@ fn peak_rss_mib() -> f64 {
         .map_or(f64::NAN, |kib| kib / 1024.0)
 }
 
+/// CPU time this thread has run, seconds (Linux `/proc/thread-self/schedstat`), so the numbers
+/// can be read apart from wall time on a shared, loaded machine.
+fn thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_default()
+}
+
 fn main() {
     let runs: usize = std::env::var("SORTIE_BENCH_RUNS")
         .ok()
@@ -46,6 +61,7 @@ fn main() {
         .max(1);
     let et1 = ErrorBudget::default().et1();
     let params = RoadmapParams::default();
+    let only = std::env::var("SORTIE_BENCH_MAP").ok();
     let maps = [
         "prague-bubenec.geojson",
         "leeds-campus.geojson",
@@ -58,7 +74,7 @@ fn main() {
         params.grid_m
     );
     println!(
-        "{:<24} {:>6} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9}",
+        "{:<24} {:>6} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9}",
         "map",
         "obst",
         "sites",
@@ -66,8 +82,10 @@ fn main() {
         "buffer",
         "free",
         "voronoi",
+        "(sweep)",
         "filter",
         "b->f tot",
+        "b->f cpu",
         "vd edges",
         "cand",
         "edges",
@@ -75,6 +93,9 @@ fn main() {
         "peak MiB"
     );
     for m in maps {
+        if only.as_deref().is_some_and(|o| !m.contains(o)) {
+            continue;
+        }
         let path = data(m);
         let t = Instant::now();
         let md = match map::load(&path) {
@@ -87,10 +108,13 @@ fn main() {
         let load_ms = t.elapsed().as_secs_f64() * 1e3;
         let mut stages: BTreeMap<String, Vec<f64>> = BTreeMap::new();
         let mut totals = Vec::new();
+        let mut cpu = Vec::new();
         let mut last = None;
         for _ in 0..runs {
             let t = Instant::now();
+            let c0 = thread_cpu_s();
             let b = roadmap::build(&md, et1, &params).expect("roadmap builds on the real maps");
+            cpu.push((thread_cpu_s() - c0) * 1e3);
             totals.push(t.elapsed().as_secs_f64() * 1e3);
             for (k, v) in &b.stage_ms {
                 stages.entry(k.clone()).or_default().push(*v);
@@ -100,7 +124,7 @@ fn main() {
         let b = last.expect("runs >= 1");
         let st = |k: &str| median(stages.get(k).cloned().unwrap_or_default());
         println!(
-            "{:<24} {:>6} {:>7} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>9.1} {:>9.1} {:>8} {:>7} {:>7} {:>6} {:>9.1}",
+            "{:<24} {:>6} {:>7} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>9.1} {:>9.1} {:>9.1} {:>8} {:>7} {:>7} {:>6} {:>9.1}",
             m,
             md.obstacles.len(),
             b.voronoi_sites,
@@ -108,8 +132,10 @@ fn main() {
             st("buffer"),
             st("free_space"),
             st("voronoi"),
+            st("voronoi_sweep"),
             st("filter"),
             median(totals),
+            median(cpu),
             b.stats.voronoi_edges,
             b.stats.candidates,
             b.stats.edges,
@@ -117,5 +143,15 @@ fn main() {
             peak_rss_mib()
         );
     }
-    println!("(b->f tot = buffer -> free space -> Voronoi -> filter, the whole roadmap::build)");
+    println!(
+        "(b->f tot = buffer -> free space -> Voronoi -> filter, the whole roadmap::build, wall;"
+    );
+    println!(
+        " b->f cpu = the same as CPU time of the thread; (sweep) = boostvoronoi's part of voronoi;"
+    );
+    println!(
+        " vd edges = primary finite Voronoi edges, cand = of those in free space and not touching;"
+    );
+    println!(" edges/nodes = final roadmap; peak MiB = VmHWM of the process so far)");
+    println!("load average at the end: {}", load_average());
 }

@@ -27,7 +27,7 @@ pub struct Config {
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// The file could not be read.
-    #[error("cannot read config {path}: {source}")]
+    #[error("cannot read config {path}")]
     Read {
         /// The file.
         path: PathBuf,
@@ -35,7 +35,7 @@ pub enum ConfigError {
         source: std::io::Error,
     },
     /// The file is not valid TOML for [`Config`] (unknown field, wrong type...).
-    #[error("bad config {path}: {source}")]
+    #[error("bad config {path}")]
     Parse {
         /// The file.
         path: PathBuf,

@@ -220,6 +220,7 @@ fn report(
         "area_lonlat": [w, s, e, n],
         "et1_m": budget.et1(),
         "budget": budget,
+        "budget_breakdown": budget.to_string().lines().map(str::trim).collect::<Vec<_>>(),
         "buffer_distance_m": b.buffer_distance_m,
         "grid_m": r.grid_m,
         "arc_max_deviation_m": r.arc_max_deviation_m,

@@ -74,7 +74,7 @@ pub struct MapData {
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
     /// The file could not be read.
-    #[error("cannot read map {path}: {source}")]
+    #[error("cannot read map {path}")]
     Read {
         /// The file.
         path: PathBuf,
