@@ -17,7 +17,7 @@ pub struct Args {
     /// Map file: .geojson / .json, .osm, or .osm.pbf.
     #[arg(long)]
     map: PathBuf,
-    /// TOML configuration (sections [budget], [roadmap]); defaults are the paper's.
+    /// TOML configuration (sections `[budget]`, `[roadmap]`); defaults are the paper's.
     #[arg(long)]
     config: Option<PathBuf>,
     /// Mission area as W,S,E,N in degrees (default: obstacles' bounding box + margin).
