@@ -39,14 +39,51 @@ fn polygon_set() -> impl Strategy<Value = Vec<Polygon<f64>>> {
     )
 }
 
+/// Axis-aligned rectangles on a coarse integer lattice: shared edges, collinear sides and exact
+/// contacts, the degenerate configurations a segment Voronoi must survive.
+fn lattice_rectangles() -> impl Strategy<Value = Vec<Polygon<f64>>> {
+    prop::collection::vec(
+        ((-10i32..10, -10i32..10), (1i32..6, 1i32..6)).prop_map(|((x, y), (w, h))| {
+            let (x0, y0) = (x as f64 * 10.0, y as f64 * 10.0);
+            let (x1, y1) = (x0 + w as f64 * 10.0, y0 + h as f64 * 10.0);
+            Polygon::new(
+                LineString::from(vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]),
+                vec![],
+            )
+        }),
+        1..14,
+    )
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    // 48 cases by default; `PROPTEST_CASES=N` runs more.
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(48),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn random_polygon_sets_keep_the_invariants(
         polys in polygon_set(),
         et1 in 0.5..15.0f64,
         margin in 5.0..60.0f64,
+    ) {
+        let m = MapData::from_polygons(polys, margin, None);
+        let params = RoadmapParams::default();
+        match roadmap::build(&m, et1, &params) {
+            Ok(b) => {
+                roadmap_check::check(&m, &b, et1, &params);
+            }
+            Err(RoadmapError::NoFreeSpace { .. }) => {}
+            Err(e) => prop_assert!(false, "unexpected error: {e}"),
+        }
+    }
+
+    #[test]
+    fn lattice_rectangles_keep_the_invariants(
+        polys in lattice_rectangles(),
+        et1 in prop::sample::select(vec![0.5, 2.5, 5.0, 10.0]),
+        margin in prop::sample::select(vec![5.0, 10.0, 30.0]),
     ) {
         let m = MapData::from_polygons(polys, margin, None);
         let params = RoadmapParams::default();
