@@ -10,6 +10,7 @@ pub mod buffer;
 pub mod filter;
 pub mod geom;
 pub mod graph;
+pub mod layers;
 mod params;
 pub mod turn;
 pub mod voronoi;
@@ -237,5 +238,55 @@ mod tests {
             "{} vs {want}",
             e.clearance
         );
+    }
+
+    #[test]
+    fn a_wall_across_the_area_gives_two_components_and_the_flag_keeps_both() {
+        // A wall splits the area into two halves, each with one obstacle and a loop around it;
+        // the left loop is longer (bigger half).
+        let wall = poly(&[(-2.0, -200.0), (2.0, -200.0), (2.0, 200.0), (-2.0, 200.0)]);
+        let left = poly(&[
+            (-120.0, -10.0),
+            (-100.0, -10.0),
+            (-100.0, 10.0),
+            (-120.0, 10.0),
+        ]);
+        let right = poly(&[(50.0, -10.0), (70.0, -10.0), (70.0, 10.0), (50.0, 10.0)]);
+        let mut m = MapData::from_polygons(vec![wall, left, right], 0.0, None);
+        m.area = [-200.0, -100.0, 120.0, 100.0];
+        let p = RoadmapParams::default();
+        let one = build(&m, 3.0, &p).unwrap();
+        assert_eq!(one.stats.components, 2, "{:?}", one.stats);
+        assert!(
+            one.roadmap.nodes.iter().all(|n| n.pos[0] < 0.0),
+            "largest = left half"
+        );
+        let all = build(
+            &m,
+            3.0,
+            &RoadmapParams {
+                keep_all_components: true,
+                ..p.clone()
+            },
+        )
+        .unwrap();
+        assert!(all.roadmap.nodes.iter().any(|n| n.pos[0] > 0.0));
+        assert_eq!(
+            all.roadmap.edges.len(),
+            all.stats.component_edges.iter().sum::<usize>()
+        );
+        // With every dead end pruned, no node is a leaf.
+        let cyc = build(
+            &m,
+            3.0,
+            &RoadmapParams {
+                prune_dead_ends: true,
+                keep_all_components: true,
+                ..p
+            },
+        )
+        .unwrap();
+        assert!(cyc.roadmap.adjacency.iter().all(|a| a.len() >= 2));
+        assert!(!cyc.roadmap.edges.is_empty());
     }
 }
