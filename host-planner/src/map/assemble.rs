@@ -212,6 +212,89 @@ pub(crate) fn ring_contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
 mod tests {
     use super::*;
 
+    const XML: &str = r#"<?xml version="1.0"?>
+<osm version="0.6">
+  <node id="1" lat="50.0000" lon="10.0000"/>
+  <node id="2" lat="50.0000" lon="10.0010"/>
+  <node id="3" lat="50.0010" lon="10.0010"/>
+  <node id="4" lat="50.0010" lon="10.0000"/>
+  <node id="5" lat="50.0004" lon="10.0004"/>
+  <node id="6" lat="50.0004" lon="10.0006"/>
+  <node id="7" lat="50.0006" lon="10.0006"/>
+  <node id="8" lat="50.0006" lon="10.0004"/>
+  <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/></way>
+  <way id="11"><nd ref="1"/><nd ref="4"/><nd ref="3"/></way>
+  <way id="12"><nd ref="5"/><nd ref="6"/><nd ref="7"/><nd ref="8"/><nd ref="5"/></way>
+  <way id="13"><nd ref="5"/><nd ref="6"/><nd ref="7"/><nd ref="5"/><tag k="building" v="no"/></way>
+  <way id="14"><nd ref="1"/><nd ref="99"/><nd ref="2"/><nd ref="3"/><nd ref="1"/><tag k="building" v="yes"/></way>
+  <relation id="20">
+    <member type="way" ref="10" role="outer"/>
+    <member type="way" ref="11" role="outer"/>
+    <member type="way" ref="12" role="inner"/>
+    <tag k="type" v="multipolygon"/><tag k="building" v="yes"/><tag k="name" v="Court &amp; Co"/>
+  </relation>
+  <relation id="21">
+    <member type="way" ref="77" role="outer"/>
+    <tag k="type" v="multipolygon"/><tag k="building" v="yes"/>
+  </relation>
+</osm>"#;
+
+    #[test]
+    fn xml_multipolygon_rings_are_assembled_with_their_hole() {
+        let data = crate::map::osm::read_xml(XML).unwrap();
+        let (features, warnings) = buildings(&data);
+        let ids: Vec<&str> = features.iter().map(|f| f.id.as_str()).collect();
+        assert_eq!(
+            ids,
+            ["way/14", "relation/20"],
+            "building=no is not a building"
+        );
+        let rel = &features[1];
+        assert_eq!(rel.polygons.len(), 1);
+        assert_eq!(
+            rel.polygons[0].exterior.len(),
+            5,
+            "two ways joined into one closed ring"
+        );
+        assert_eq!(rel.polygons[0].holes.len(), 1);
+        assert_eq!(rel.properties["name"], "Court & Co");
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.feature == "way/14" && w.message.contains("1 of 5 nodes missing"))
+        );
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.feature == "relation/21" && w.message.contains("refused"))
+        );
+    }
+
+    #[test]
+    fn loaded_multipolygon_keeps_its_hole_in_enu() {
+        let path = std::env::temp_dir().join(format!("sortie-assemble-{}.osm", std::process::id()));
+        std::fs::write(&path, XML).unwrap();
+        let m = crate::map::load(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        let rel = m.obstacles.iter().find(|o| o.id == "relation/20").unwrap();
+        assert_eq!(rel.polygon.interiors().len(), 1);
+        use geo::Area;
+        // 0.001° square minus a 0.0002° square at 50°N: about 71.6 m × 111.2 m minus 4 %.
+        let a = rel.polygon.unsigned_area();
+        assert!((a - 0.96 * 71.6 * 111.2).abs() < 60.0, "{a}");
+    }
+
+    #[test]
+    fn xml_errors_name_the_place() {
+        assert!(
+            crate::map::osm::read_xml("<html/>")
+                .unwrap_err()
+                .contains("no <osm>")
+        );
+        let e = crate::map::osm::read_xml(r#"<osm><node id="1" lon="3"/></osm>"#).unwrap_err();
+        assert!(e.contains("node lat"), "{e}");
+    }
+
     #[test]
     fn chains_join_with_reversal_and_open_ones_are_reported() {
         let (closed, open) = join_rings(vec![vec![1, 2, 3], vec![1, 4, 3], vec![7, 8]]);
