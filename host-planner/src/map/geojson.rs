@@ -160,3 +160,38 @@ fn polygon(v: &Value, id: &str) -> Result<RawPolygon, String> {
         holes: it.collect(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn multipolygon_with_hole_keeps_rings_and_properties() {
+        let text = r#"{"type":"FeatureCollection","features":[
+          {"type":"Feature","id":"m1","properties":{"h":12},"geometry":{"type":"MultiPolygon","coordinates":[
+            [[[0,0],[1,0],[1,1],[0,1],[0,0]],[[0.2,0.2],[0.4,0.2],[0.4,0.4],[0.2,0.2]]],
+            [[[2,0],[3,0],[3,1],[2,0]]]]}},
+          {"type":"Feature","properties":{"osm_id":77},"geometry":{"type":"GeometryCollection","geometries":[
+            {"type":"Point","coordinates":[5,5]},
+            {"type":"Polygon","coordinates":[[[4,4],[5,4],[5,5],[4,4]]]}]}},
+          {"type":"Feature","properties":null,"geometry":null}]}"#;
+        let (f, w) = read(text).unwrap();
+        assert_eq!(f.len(), 2);
+        assert_eq!(f[0].id, "m1");
+        assert_eq!(f[0].polygons.len(), 2);
+        assert_eq!(f[0].polygons[0].holes.len(), 1);
+        assert_eq!(f[0].properties["h"], 12);
+        assert_eq!(f[1].id, "77");
+        assert_eq!(w.len(), 2, "{w:?}"); // the point and the null geometry
+    }
+
+    #[test]
+    fn bad_structure_is_located() {
+        assert!(read("[1,2]").unwrap_err().contains("not GeoJSON"));
+        let e = read(r#"{"type":"FeatureCollection","features":[{"type":"Feature","id":3,"geometry":{"type":"Polygon","coordinates":[[[0,0],[1]]]}}]}"#).unwrap_err();
+        assert!(e.contains("feature 3") && e.contains("position 1"), "{e}");
+        let e =
+            read(r#"{"type":"Feature","geometry":{"type":"Blob","coordinates":[]}}"#).unwrap_err();
+        assert!(e.contains("unknown geometry type"), "{e}");
+    }
+}
