@@ -8,7 +8,11 @@
 //! (exchange of tour tails, no reversal, so exact on asymmetric costs); every changed tour is
 //! re-optimised with the TSP local search (2-opt + Or-opt). The perturbation is ruin and
 //! recreate: a target and its nearest targets are removed and reinserted greedily where they
-//! raise the longest tour least. Acceptance is record-to-record (within 0.5 % of the best).
+//! stay under the current bound at the least added length. For min-max each search works on
+//! a bounded version: total excess over a bound just below the best longest tour (weighted
+//! `PENALTY`), then total length, which is a far smoother landscape than the maximum itself; the
+//! bound drops whenever a better longest tour appears. Acceptance is record-to-record (within
+//! `DEVIATION` = 3 % of the record under the current bound).
 //!
 //! Solutions are compared lexicographically on the tour costs sorted longest first (so ties on
 //! the longest tour are broken by the second longest, and so on); for the energy objective on
@@ -122,7 +126,7 @@ pub enum MinMaxError {
     BadEnergy(String),
 }
 
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 struct Problem<'a> {
     /// The matrix the search optimises (time, or energy).
     p: &'a Matrix,
@@ -272,18 +276,13 @@ impl Problem<'_> {
         Sol { routes, costs }
     }
 
-    /// The route every move starts from: the longest (min-max) or every route in turn (energy).
+    /// The routes moves start from, longest first (min-max), or every route (energy).
     fn sources(&self, s: &Sol) -> Vec<usize> {
-        let m = s.routes.len();
-        match self.endurance {
-            None => {
-                let a = (0..m)
-                    .max_by(|&x, &y| s.costs[x].total_cmp(&s.costs[y]).then(y.cmp(&x)))
-                    .unwrap_or(0);
-                vec![a]
-            }
-            Some(_) => (0..m).collect(),
+        let mut order: Vec<usize> = (0..s.routes.len()).collect();
+        if self.endurance.is_none() {
+            order.sort_by(|&x, &y| s.costs[y].total_cmp(&s.costs[x]).then(x.cmp(&y)));
         }
+        order
     }
 
     /// Local search to a local optimum of relocate, swap and 2-opt* moves.
@@ -441,9 +440,18 @@ impl Problem<'_> {
         if n_t == 0 {
             return;
         }
-        let q_max = (n_t / 5).clamp(3, 30).min(n_t);
+        let q_max = (n_t / 3).clamp(3, 40).min(n_t);
         let q = rng.random_range(2.min(q_max)..=q_max);
-        let seed = self.targets[rng.random_range(0..n_t)];
+        // Half the time the ruin starts in the longest tour, which decides the objective.
+        let longest = (0..s.routes.len())
+            .max_by(|&x, &y| s.costs[x].total_cmp(&s.costs[y]).then(y.cmp(&x)))
+            .unwrap_or(0);
+        let seed =
+            if self.endurance.is_none() && !s.routes[longest].is_empty() && rng.random_bool(0.5) {
+                s.routes[longest][rng.random_range(0..s.routes[longest].len())]
+            } else {
+                self.targets[rng.random_range(0..n_t)]
+            };
         let mut removed: Vec<usize> = std::iter::once(seed)
             .chain(self.near[seed].iter().copied())
             .take(q)
@@ -457,21 +465,32 @@ impl Problem<'_> {
         for i in (1..removed.len()).rev() {
             removed.swap(i, rng.random_range(0..=i));
         }
+        // Recreate: cheapest insertion among the tours that stay within the current longest
+        // tour (energy: within endurance); if none, the insertion that keeps the tour shortest.
+        let cap = |s: &Sol, b: usize| match &self.endurance {
+            None => s.costs.iter().copied().fold(0.0, f64::max),
+            Some(e) => e[b],
+        };
         for v in removed {
-            let mut best: Option<(Vec<f64>, f64, usize, usize)> = None;
+            let mut fit: Option<(f64, usize, usize)> = None;
+            let mut over: Option<(f64, usize, usize)> = None;
             for b in 0..s.routes.len() {
                 let (pos, add) = self.best_insertion(b, &s.routes[b], None, v);
-                let key = self.key_with(&s.costs, &[(b, s.costs[b] + add)]);
-                let take = best
-                    .as_ref()
-                    .is_none_or(|x| better(&key, &x.0) || (!better(&x.0, &key) && add < x.1));
-                if take {
-                    best = Some((key, add, b, pos));
+                let noisy = add * (1.0 + 0.1 * rng.random::<f64>());
+                if s.costs[b] + add <= cap(s, b) {
+                    if fit.is_none_or(|x| noisy < x.0) {
+                        fit = Some((noisy, b, pos));
+                    }
+                } else {
+                    let after = (s.costs[b] + add) / cap(s, b).max(1e-12);
+                    if over.is_none_or(|x| after < x.0) {
+                        over = Some((after, b, pos));
+                    }
                 }
             }
-            if let Some((_, add, b, pos)) = best {
+            if let Some((_, b, pos)) = fit.or(over) {
                 s.routes[b].insert(pos, v);
-                s.costs[b] += add;
+                s.costs[b] = self.route_cost(b, &s.routes[b]);
             }
         }
     }
@@ -519,6 +538,81 @@ impl Problem<'_> {
             i = j;
         }
         routes
+    }
+}
+
+/// One independent search.
+#[derive(Debug)]
+struct Run<'a> {
+    rng: ChaCha8Rng,
+    /// The problem this search optimises: for min-max, total excess over a bound just below
+    /// the best longest tour, then total length (a smoother landscape than the maximum).
+    search: Problem<'a>,
+    cur: Sol,
+    /// Best solution under `search` since the bound last moved (record-to-record reference).
+    rec: Sol,
+    /// Best solution under the true objective.
+    bst: Sol,
+    since: u64,
+}
+
+/// Record-to-record deviation accepted above the record.
+const DEVIATION: f64 = 0.03;
+
+/// Weight of the excess over the bound against the total length in the acceptance test.
+const PENALTY: f64 = 2.0;
+
+impl Run<'_> {
+    fn scalar(&self, s: &Sol) -> f64 {
+        let k = self.search.key(&s.costs);
+        if k.len() == 2 {
+            PENALTY * k[0] + k[1]
+        } else {
+            k[0]
+        }
+    }
+
+    /// Restarts from `s` (a new best): for min-max the bound drops just below its longest tour.
+    fn adopt(&mut self, s: &Sol, minmax: bool) {
+        if minmax {
+            let max = s.costs.iter().copied().fold(0.0, f64::max);
+            self.search.endurance = Some(vec![max * (1.0 - 1e-4); s.costs.len()]);
+        }
+        self.cur = s.clone();
+        self.rec = s.clone();
+    }
+
+    fn epoch(&mut self, prob: &Problem<'_>, minmax: bool) {
+        for _ in 0..MINMAX_EPOCH {
+            let mut cand = self.cur.clone();
+            self.search.perturb(&mut cand, &mut self.rng);
+            self.search.improve(&mut cand, &mut self.rng);
+            if better(&prob.key(&cand.costs), &prob.key(&self.bst.costs)) {
+                self.bst = cand.clone();
+                self.since = 0;
+                if minmax {
+                    self.adopt(&cand, true);
+                    continue;
+                }
+            } else {
+                self.since += 1;
+            }
+            let (fc, fr, fu) = (
+                self.scalar(&cand),
+                self.scalar(&self.rec),
+                self.scalar(&self.cur),
+            );
+
+            if fc < fr {
+                self.rec = cand.clone();
+            }
+            if fc < fu || fc <= fr + DEVIATION * fr.abs() {
+                self.cur = cand;
+            }
+            if self.since > 0 && self.since.is_multiple_of(400) {
+                self.cur = self.rec.clone();
+            }
+        }
     }
 }
 
@@ -596,7 +690,8 @@ pub fn solve_minmax(
         .unwrap_or_else(|_| (0..giant_nodes.len()).collect());
     let g: Vec<usize> = giant.iter().skip(1).map(|&i| giant_nodes[i]).collect();
     let runs = opts.runs.max(1);
-    let mut states: Vec<(ChaCha8Rng, Sol, Sol, u64)> = (0..runs)
+    let minmax = prob.endurance.is_none();
+    let mut states: Vec<Run<'_>> = (0..runs)
         .map(|r| {
             let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
             rng.set_stream(r as u64 + 1);
@@ -607,14 +702,23 @@ pub fn solve_minmax(
                 s = prob.eval(prob.split(&rev));
             }
             prob.improve(&mut s, &mut rng);
-            (rng, s.clone(), s, 0)
+            let mut run = Run {
+                rng,
+                search: prob.clone(),
+                cur: s.clone(),
+                rec: s.clone(),
+                bst: s.clone(),
+                since: 0,
+            };
+            run.adopt(&s, minmax);
+            run
         })
         .collect();
-    let best_of = |st: &[(ChaCha8Rng, Sol, Sol, u64)]| {
-        let mut b = &st[0].2;
+    let best_of = |st: &[Run<'_>]| {
+        let mut b = &st[0].bst;
         for x in st {
-            if better(&prob.key(&x.2.costs), &prob.key(&b.costs)) {
-                b = &x.2;
+            if better(&prob.key(&x.bst.costs), &prob.key(&b.costs)) {
+                b = &x.bst;
             }
         }
         b.clone()
@@ -629,29 +733,7 @@ pub fn solve_minmax(
         if out_of_time || capped || stalled || prob.targets.is_empty() {
             break;
         }
-        let step = |st: &mut (ChaCha8Rng, Sol, Sol, u64)| {
-            let (rng, cur, bst, since) = st;
-            for _ in 0..MINMAX_EPOCH {
-                let mut cand = cur.clone();
-                prob.perturb(&mut cand, rng);
-                prob.improve(&mut cand, rng);
-                let kc = prob.key(&cand.costs);
-                if better(&kc, &prob.key(&bst.costs)) {
-                    *bst = cand.clone();
-                    *since = 0;
-                } else {
-                    *since += 1;
-                }
-                let kb = prob.key(&bst.costs);
-                let within = kc[0] <= kb[0] * 1.005 + REL;
-                if better(&kc, &prob.key(&cur.costs)) || within {
-                    *cur = cand;
-                }
-                if *since > 0 && *since % 400 == 0 {
-                    *cur = bst.clone();
-                }
-            }
-        };
+        let step = |run: &mut Run<'_>| run.epoch(&prob, minmax);
         if opts.parallel {
             states.par_iter_mut().for_each(step);
         } else {
@@ -666,10 +748,13 @@ pub fn solve_minmax(
         } else {
             stall += MINMAX_EPOCH;
         }
-        if epoch % 4 == 0 && runs > 1 {
+        if epoch.is_multiple_of(4) && runs > 1 {
             let worst = (0..runs)
                 .max_by(|&x, &y| {
-                    let (kx, ky) = (prob.key(&states[x].2.costs), prob.key(&states[y].2.costs));
+                    let (kx, ky) = (
+                        prob.key(&states[x].bst.costs),
+                        prob.key(&states[y].bst.costs),
+                    );
                     if better(&ky, &kx) {
                         std::cmp::Ordering::Greater
                     } else if better(&kx, &ky) {
@@ -679,7 +764,7 @@ pub fn solve_minmax(
                     }
                 })
                 .unwrap_or(0);
-            states[worst].1 = best.clone();
+            states[worst].adopt(&best, minmax);
         }
         if opts.progress {
             let el = started.elapsed();
