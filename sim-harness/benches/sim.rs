@@ -1,15 +1,15 @@
 //! Simulation speed: vehicle-steps per second for fleets of 1, 4 and 16 vehicles on 1 and 2
-//! threads, every part switched on (core step, vehicle model, steady wind + the paper's gust,
-//! GPS error with CEP 2 m, clearance to true obstacles, cross-track, separation, metrics).
+//! threads, every part switched on (core step with neighbour reports, vehicle model, the paper's
+//! gust, GPS error with CEP 2 m, clearance to true obstacles, cross-track, separation, metrics).
 //!
 //! Run: `cargo bench -p sortie-sim --bench sim` (or `cargo xtask bench sim`).
 
 use std::hint::black_box;
 use std::time::Instant;
 
-use sortie_core::autopilot::{Autopilot, StepInput};
+use sortie_core::autopilot::{Autopilot, NeighbourReport, StepInput};
 use sortie_core::mission::{Mission, VehicleProfile};
-use sortie_sim::scenario::{mission, timed_route};
+use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 use sortie_sim::{
     Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, WindConfig, World, WorldOptions, monte_carlo,
 };
@@ -36,7 +36,12 @@ fn fleet_missions(n: usize) -> (Vec<Mission>, World) {
     let mut obstacles = Vec::new();
     for k in 0..n {
         let x0 = 320.0 * k as f32;
-        let route = timed_route(&lawnmower(x0, 10, 200.0, p.alt_nominal), &p, 10.0, 0.0);
+        let route = timed_route(
+            &lawnmower(x0, 10, 200.0, p.alt_nominal),
+            &p,
+            OPEN_FIELD_HALF_WIDTH,
+            0.0,
+        );
         missions.push(mission(k as u8, n as u8, p, &route).expect("valid bench mission"));
         // Buildings around the survey area, 15 m outside it.
         let x0 = f64::from(x0);
@@ -71,22 +76,36 @@ fn cpu_seconds() -> f64 {
     (tick(14) + tick(15)) / 100.0
 }
 
-fn core_only(m: &Mission) -> f64 {
-    let mut ap = Autopilot::new(m.clone());
+fn core_only(m: &Mission, neighbours: usize) -> f64 {
+    // Neighbours far away (5 km north): reported but never in conflict.
+    let reports: Vec<NeighbourReport> = (0..neighbours)
+        .map(|i| NeighbourReport {
+            vehicle: (i + 1) as u8,
+            pos: [0.0, 5000.0 + 100.0 * i as f32, 30.0],
+            vel: [0.0; 3],
+            t: 0.0,
+        })
+        .collect();
     let end = m.route.last().map_or(0.0, |w| w.t);
     let steps = (end / m.profile.period) as usize;
-    let start = Instant::now();
-    let mut x = m.route[0].pos;
-    let mut v = [0.0f32; 3];
-    for k in 0..steps {
-        let out = ap.step(&StepInput::new(k as f32 * m.profile.period, x, v));
-        v = out.velocity_setpoint;
-        for i in 0..3 {
-            x[i] += v[i] * m.profile.period;
+    let repeats = 40;
+    let cpu0 = cpu_seconds();
+    for _ in 0..repeats {
+        let mut ap = Autopilot::new(m.clone());
+        let mut x = m.route[0].pos;
+        let mut v = [0.0f32; 3];
+        for k in 0..steps {
+            let mut input = StepInput::new(k as f32 * m.profile.period, x, v);
+            input.neighbours = &reports;
+            let out = ap.step(&input);
+            v = out.velocity_setpoint;
+            for i in 0..3 {
+                x[i] += v[i] * m.profile.period;
+            }
         }
+        black_box(x);
     }
-    black_box(x);
-    steps as f64 / start.elapsed().as_secs_f64()
+    (repeats * steps) as f64 / (cpu_seconds() - cpu0)
 }
 
 fn main() {
@@ -94,13 +113,15 @@ fn main() {
         seed: 1,
         wind: WindConfig {
             gust: Some(GustConfig::PAPER),
-            ..WindConfig::from_speed_direction(3.0, 270.0)
+            ..WindConfig::default()
         },
         gps: GpsConfig::default(),
         ..SimConfig::default()
     };
     println!("sortie-sim: vehicle-steps per second (T = 0.01 s, fixed-wing, lawnmower 10 × 200 m,");
-    println!("steady wind 3 m/s + paper gust, GPS CEP 2 m, 80 buildings per vehicle, all metrics)");
+    println!(
+        "paper gust every 20 s, GPS CEP 2 m, 80 buildings per vehicle, neighbour reports, all metrics)"
+    );
     println!();
     println!("(wall = elapsed time; cpu = vehicle-steps per CPU-second, i.e. per busy core)");
     println!();
@@ -134,7 +155,7 @@ fn main() {
             let cpu = cpu_seconds() - cpu0;
             let steps = c.vehicle_steps as f64;
             println!(
-                "{:>8} {:>7} {:>5} {:>13} {:>8.3} {:>8.2} {:>16.3e} {:>16.3e} {:>12.1}",
+                "{:>8} {:>7} {:>5} {:>13} {:>8.3} {:>8.2} {:>16.3e} {:>16.3e} {:>12.1} {:>10}",
                 n,
                 threads,
                 runs,
@@ -143,16 +164,19 @@ fn main() {
                 cpu,
                 steps / secs,
                 steps / cpu,
-                1e9 * cpu / steps
+                1e9 * cpu / steps,
+                c.incomplete_runs
             );
         }
     }
-    let (missions, _) = fleet_missions(1);
-    let rate = core_only(&missions[0]);
+    let (missions, _) = fleet_missions(16);
     println!();
-    println!(
-        "core alone (Autopilot::step, one thread): {:.3e} steps/s, {:.1} ns/step",
-        rate,
-        1e9 / rate
-    );
+    for neighbours in [0usize, 3, 15] {
+        let rate = core_only(&missions[0], neighbours);
+        println!(
+            "core alone (Autopilot::step, {neighbours:>2} neighbour reports): {:.3e} steps per CPU-second, {:.1} ns/step",
+            rate,
+            1e9 / rate
+        );
+    }
 }
