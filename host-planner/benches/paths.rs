@@ -3,7 +3,8 @@
 //! `cargo xtask bench paths` (or `cargo bench -p sortie-planner --bench paths`). Prints one row
 //! per (graph, threads): nodes, edges, targets, seconds, peak resident memory (VmHWM, reset
 //! before each run through /proc/self/clear_refs) and the matrix's own bytes.
-//! `SORTIE_BENCH_SIZES=33,50,74` picks the synthetic grid sides.
+//! `SORTIE_BENCH_SIZES=33,50,74` picks the synthetic grid sides, `SORTIE_BENCH_BUFFERS=13.75,10`
+//! the buffers of the Karhula roadmaps, `SORTIE_BENCH_NO_MAP=1` skips Karhula.
 
 use std::time::Instant;
 
@@ -88,7 +89,11 @@ fn main() {
         let et1 = ErrorBudget::new(&cfg.budget).expect("default budget").et1();
         let m = map::load(&path).expect("karhula map");
         // The paper's buffer, then thinner buffers for larger roadmaps of the same map.
-        for buffer in [15.75, et1, 10.75, 10.0, 9.75] {
+        let buffers: Vec<f64> = std::env::var("SORTIE_BENCH_BUFFERS")
+            .ok()
+            .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+            .unwrap_or_else(|| vec![15.75, et1, 10.75, 10.0, 9.75]);
+        for buffer in buffers {
             let build = roadmap::build(&m, buffer, &cfg.roadmap).expect("karhula roadmap");
             for profile in [VehicleProfile::fixed_wing(), VehicleProfile::multirotor()] {
                 let name = format!("karhula et1={buffer:.2} {}", &profile.name[..5]);

@@ -11,7 +11,9 @@
 #[derive(Debug)]
 pub(crate) struct BucketQueue {
     inv_delta: f32,
+    /// A power of two of buckets, indexed by `absolute index & mask`.
     buckets: Vec<Vec<(f32, u32)>>,
+    mask: usize,
     /// Absolute index of the bucket being drained.
     cur: usize,
     len: usize,
@@ -29,10 +31,11 @@ impl BucketQueue {
         if max_step / delta > MAX_BUCKETS - 2.0 {
             delta = max_step / (MAX_BUCKETS - 2.0);
         }
-        let n = (max_step / delta).ceil() as usize + 2;
+        let n = ((max_step / delta).ceil() as usize + 2).next_power_of_two();
         BucketQueue {
             inv_delta: 1.0 / delta,
-            buckets: vec![Vec::new(); n.max(2)],
+            buckets: vec![Vec::new(); n],
+            mask: n - 1,
             cur: 0,
             len: 0,
         }
@@ -53,8 +56,7 @@ impl BucketQueue {
     /// no more than the `max_step` given at construction.
     pub(crate) fn push(&mut self, cost: f32, state: u32) {
         let idx = ((cost * self.inv_delta) as usize).max(self.cur);
-        let n = self.buckets.len();
-        self.buckets[idx % n].push((cost, state));
+        self.buckets[idx & self.mask].push((cost, state));
         self.len += 1;
     }
 
@@ -63,9 +65,8 @@ impl BucketQueue {
         if self.len == 0 {
             return None;
         }
-        let n = self.buckets.len();
         loop {
-            if let Some(e) = self.buckets[self.cur % n].pop() {
+            if let Some(e) = self.buckets[self.cur & self.mask].pop() {
                 self.len -= 1;
                 return Some(e);
             }

@@ -49,12 +49,15 @@ pub(crate) fn search(g: &StateGraph, source: NodeId, scratch: &mut Scratch, pred
         let here = acc[d];
         let slot = g.slot_at_head[d];
         let range = g.trans_start[d] as usize..g.trans_start[d + 1] as usize;
-        for k in range {
-            let to = g.trans_to[k] as usize;
-            let nc = c + g.trans_cost[k];
+        let moves = g.trans_to[range.clone()]
+            .iter()
+            .zip(&g.trans_cost[range.clone()])
+            .zip(&g.trans_acc[range]);
+        for ((&to, &step_cost), step) in moves {
+            let to = to as usize;
+            let nc = c + step_cost;
             if nc < cost[to] {
                 cost[to] = nc;
-                let step = g.trans_acc[k];
                 acc[to] = [here[0] + step[0], here[1] + step[1]];
                 pred[to] = slot;
                 heap.push(nc, to as u32);
