@@ -49,7 +49,8 @@ pub enum TargetSource<'a> {
     /// Every roadmap node (the paper).
     AllNodes,
     /// A GeoJSON file (`.geojson` / `.json`) of points, or a text file of `lon,lat` lines,
-    /// snapped to the roadmap within `max_snap_m`.
+    /// snapped onto the roadmap's edges within `max_snap_m` (edges are split at the targets,
+    /// points within 1 m of a node go to the node).
     File {
         /// The file.
         path: &'a Path,
@@ -67,6 +68,9 @@ pub struct TimesStage {
     pub times: TravelTimes,
     /// Snapped and infeasible user targets (`None` for all nodes).
     pub targets: Option<TargetSet>,
+    /// The roadmap with edges split at the user targets (`None` for all nodes: the input one);
+    /// the matrix's node ids refer to it.
+    pub roadmap: Option<Roadmap>,
     /// Summary for the report.
     pub summary: MatrixSummary,
     /// Wall time of the all-pairs search, ms.
@@ -150,8 +154,8 @@ pub fn run(
     objective: Objective,
 ) -> Result<TimesStage, TimesError> {
     let profile = VehicleProfile::load(profile)?;
-    let (nodes, target_set) = match target_source {
-        TargetSource::AllNodes => (targets::all_nodes(roadmap), None),
+    let (nodes, target_set, split) = match target_source {
+        TargetSource::AllNodes => (targets::all_nodes(roadmap), None, None),
         TargetSource::File { path, max_snap_m } => {
             let name = path.display().to_string();
             let text = std::fs::read_to_string(path).map_err(|error| TimesError::Io {
@@ -164,12 +168,13 @@ pub fn run(
             } else {
                 targets::parse_lonlat_list(&text, &name)?
             };
-            let set = targets::snap(
+            let (split, set) = targets::snap_to_edges(
                 &points,
                 |lon, lat| frame.to_enu(lon, lat),
                 roadmap,
                 buffered,
                 max_snap_m,
+                1.0,
             );
             let nodes = set.nodes();
             if nodes.is_empty() {
@@ -178,17 +183,18 @@ pub fn run(
                     given: points.len(),
                 });
             }
-            (nodes, Some(set))
+            (nodes, Some(set), Some(split))
         }
     };
+    let searched = split.as_ref().unwrap_or(roadmap);
     let start = Instant::now();
-    let times = all_pairs(roadmap, &nodes, &profile, &wind, objective)?;
+    let times = all_pairs(searched, &nodes, &profile, &wind, objective)?;
     let search_ms = start.elapsed().as_secs_f64() * 1e3;
     let summary = MatrixSummary::of(&times, &profile.name);
     let wind_increase = if wind.is_calm() {
         None
     } else {
-        let calm = all_pairs(roadmap, &nodes, &profile, &Wind::CALM, objective)?;
+        let calm = all_pairs(searched, &nodes, &profile, &Wind::CALM, objective)?;
         Some(WindIncrease::between(&calm, &times))
     };
     Ok(TimesStage {
@@ -196,6 +202,7 @@ pub fn run(
         profile,
         times,
         targets: target_set,
+        roadmap: split,
         summary,
         search_ms,
     })

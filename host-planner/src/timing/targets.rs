@@ -1,6 +1,7 @@
 //! Surveillance targets: by default every roadmap node (the paper); otherwise user points
-//! (GeoJSON points or a lon/lat list) snapped to the nearest roadmap node that can be reached in
-//! a straight line through free space, with the snap distance reported. A point inside a
+//! (GeoJSON points or a lon/lat list) snapped to the nearest roadmap node ([`snap`]) or onto the
+//! nearest edge, split there ([`snap_to_edges`]), reachable in a straight line through free
+//! space, with the snap distance reported. A point inside a
 //! buffered obstacle, or with no reachable node close enough, is infeasible and listed with the
 //! reason.
 
@@ -245,6 +246,117 @@ pub fn snap(
     set
 }
 
+/// Snaps targets onto the nearest point of the roadmap's edges instead of its nodes: an edge is
+/// split there (the new node is appended, the edge keeps its id for the part from `a` and a new
+/// edge is appended for the rest; both keep the edge's clearance, which is a lower bound of the new
+/// node's clearance). A point within `merge_m` of an edge end goes to that node. Returns the
+/// augmented roadmap and the targets on it; the infeasibility rules are those of [`snap`].
+pub fn snap_to_edges(
+    points: &[TargetPoint],
+    to_enu: impl Fn(f64, f64) -> [f64; 2],
+    roadmap: &Roadmap,
+    buffered: &[Polygon<f64>],
+    max_snap: f64,
+    merge_m: f64,
+) -> (Roadmap, TargetSet) {
+    use crate::roadmap::{Edge, Node};
+    let mut nodes: Vec<Node> = roadmap.nodes.clone();
+    let mut edges: Vec<Edge> = roadmap.edges.clone();
+    let mut set = TargetSet::default();
+    let dist = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+    for t in points {
+        let enu = to_enu(t.lonlat[0], t.lonlat[1]);
+        let p = Point::new(enu[0], enu[1]);
+        if let Some(k) = buffered.iter().position(|poly| poly.intersects(&p)) {
+            set.infeasible.push(InfeasibleTarget {
+                id: t.id.clone(),
+                enu,
+                reason: format!("inside buffered obstacle {k}"),
+            });
+            continue;
+        }
+        // (distance, edge, segment, foot point), nearest first.
+        let mut feet: Vec<(f64, usize, usize, [f64; 2])> = Vec::new();
+        for (ei, e) in edges.iter().enumerate() {
+            for (k, w) in e.polyline.windows(2).enumerate() {
+                let (u, v) = (w[0], w[1]);
+                let (dx, dy) = (v[0] - u[0], v[1] - u[1]);
+                let l2 = dx * dx + dy * dy;
+                let s = if l2 > 0.0 {
+                    (((enu[0] - u[0]) * dx + (enu[1] - u[1]) * dy) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let q = [u[0] + s * dx, u[1] + s * dy];
+                let d = dist(enu, q);
+                if d <= max_snap {
+                    feet.push((d, ei, k, q));
+                }
+            }
+        }
+        feet.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let clear = |q: [f64; 2]| {
+            let line = Line::new((enu[0], enu[1]), (q[0], q[1]));
+            !buffered.iter().any(|poly| poly.intersects(&line))
+        };
+        let Some(&(d, ei, k, q)) = feet.iter().find(|f| clear(f.3)) else {
+            set.infeasible.push(InfeasibleTarget {
+                id: t.id.clone(),
+                enu,
+                reason: if feet.is_empty() {
+                    format!("no roadmap edge within {max_snap} m")
+                } else {
+                    format!("every roadmap edge within {max_snap} m is behind a buffered obstacle")
+                },
+            });
+            continue;
+        };
+        let e = edges[ei].clone();
+        let (pa, pb) = (nodes[e.a as usize].pos, nodes[e.b as usize].pos);
+        let node = if dist(q, pa) <= merge_m {
+            e.a
+        } else if dist(q, pb) <= merge_m {
+            e.b
+        } else {
+            let id = nodes.len() as NodeId;
+            nodes.push(Node {
+                pos: q,
+                clearance: e.clearance,
+            });
+            let mut first: Vec<[f64; 2]> = e.polyline[..=k].to_vec();
+            if first.last() != Some(&q) {
+                first.push(q);
+            }
+            let mut second = vec![q];
+            second.extend(e.polyline[k + 1..].iter().copied().filter(|&x| x != q));
+            let length = |pl: &[[f64; 2]]| pl.windows(2).map(|w| dist(w[0], w[1])).sum::<f64>();
+            let (l1, l2) = (length(&first), length(&second));
+            edges[ei] = Edge {
+                a: e.a,
+                b: id,
+                polyline: first,
+                length: l1,
+                clearance: e.clearance,
+            };
+            edges.push(Edge {
+                a: id,
+                b: e.b,
+                polyline: second,
+                length: l2,
+                clearance: e.clearance,
+            });
+            id
+        };
+        set.snapped.push(SnappedTarget {
+            id: t.id.clone(),
+            enu,
+            node,
+            snap_distance: d,
+        });
+    }
+    (Roadmap::new(nodes, edges), set)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -301,6 +413,30 @@ mod tests {
         assert_eq!(set.infeasible[0].id, "line 3");
         assert!(set.infeasible[1].reason.contains("no roadmap node"));
         assert_eq!(set.nodes(), vec![0, 1]);
+    }
+
+    #[test]
+    fn points_snap_onto_edges_by_splitting_them() {
+        let pts = parse_lonlat_list("0.0005,0.0001\n0.00001,0.00002\n", "t.txt").unwrap();
+        let (r, set) = snap_to_edges(&pts, enu, &map(), &[], 30.0, 1.0);
+        assert_eq!(r.nodes.len(), 3);
+        assert_eq!(r.edges.len(), 2);
+        assert_eq!(set.snapped[0].node, 2);
+        assert!((set.snapped[0].snap_distance - 10.0).abs() < 1e-9);
+        assert_eq!(r.nodes[2].pos, [50.0, 0.0]);
+        assert!((r.edges[0].length - 50.0).abs() < 1e-9 && (r.edges[1].length - 50.0).abs() < 1e-9);
+        assert_eq!(r.adjacency[2].len(), 2);
+        // Within merge distance of node 0 it stays node 0.
+        assert_eq!(set.snapped[1].node, 0);
+        let tt = crate::paths::all_pairs(
+            &r,
+            &set.nodes(),
+            &crate::timing::VehicleProfile::fixed_wing(),
+            &crate::timing::Wind::CALM,
+            crate::paths::Objective::Time,
+        )
+        .unwrap();
+        assert!((tt.time(0, 1).unwrap() - 5.25).abs() < 1e-4);
     }
 
     #[test]
