@@ -3,7 +3,12 @@
 //! The search runs on (node, incoming edge) states, so a turn is only taken when the node's
 //! clearance is at least the road width `et2(α)` the turn needs; it minimises time (default),
 //! distance or energy, parallel over the sources with rayon, and keeps a compact predecessor tree
-//! per source (one byte per state) for path recovery. See [`graph`] for the cost model.
+//! per source (one byte per state) for path recovery.
+//!
+//! The cost model: an edge costs its cruise time at the maximum ground speed, and every slow-down
+//! to `vmin` (a turn not flown straight through, the start and the end of a leg) adds the time lost
+//! braking and re-accelerating; exact when the vehicle reaches `vmax` between slow-downs, an upper
+//! bound of the true [`crate::timing::SpeedProfile`] time otherwise.
 
 mod bucket_queue;
 mod dijkstra;
