@@ -12,7 +12,8 @@
 //! a bounded version: total excess over a bound just below the best longest tour (weighted
 //! `PENALTY`), then total length, which is a far smoother landscape than the maximum itself; the
 //! bound drops whenever a better longest tour appears. Acceptance is record-to-record (within
-//! `DEVIATION` = 3 % of the record under the current bound).
+//! `DEVIATION` = 3 % of the record under the current bound); a search that has not improved for
+//! `RESTART_AFTER` iterations restarts from the split of the giant tour at a random rotation.
 //!
 //! Solutions are compared lexicographically on the tour costs sorted longest first (so ties on
 //! the longest tour are broken by the second longest, and so on); for the energy objective on
@@ -554,10 +555,19 @@ struct Run<'a> {
     /// Best solution under the true objective.
     bst: Sol,
     since: u64,
+    /// The giant tour (targets) restarts split at a random rotation.
+    giant: Vec<usize>,
 }
 
 /// Record-to-record deviation accepted above the record.
 const DEVIATION: f64 = 0.03;
+
+/// Non-improving iterations after which a search restarts from the split of the giant tour at
+/// a random rotation and orientation (a fresh sector partition).
+const RESTART_AFTER: u64 = 200;
+
+/// Epochs between migrations of the best solution into the worst search.
+const MIGRATE_EVERY: u64 = 4;
 
 /// Weight of the excess over the bound against the total length in the acceptance test.
 const PENALTY: f64 = 2.0;
@@ -609,8 +619,24 @@ impl Run<'_> {
             if fc < fu || fc <= fr + DEVIATION * fr.abs() {
                 self.cur = cand;
             }
-            if self.since > 0 && self.since.is_multiple_of(400) {
-                self.cur = self.rec.clone();
+            if self.since > 0 && self.since.is_multiple_of(RESTART_AFTER) {
+                if !self.giant.is_empty() {
+                    let k = self.rng.random_range(0..self.giant.len());
+                    let mut g: Vec<usize> = self.giant[k..]
+                        .iter()
+                        .chain(&self.giant[..k])
+                        .copied()
+                        .collect();
+                    if self.rng.random_bool(0.5) {
+                        g.reverse();
+                    }
+                    let mut s = self.search.eval(self.search.split(&g));
+                    self.search.improve(&mut s, &mut self.rng);
+                    self.cur = s.clone();
+                    self.rec = s;
+                } else {
+                    self.cur = self.rec.clone();
+                }
             }
         }
     }
@@ -709,6 +735,7 @@ pub fn solve_minmax(
                 rec: s.clone(),
                 bst: s.clone(),
                 since: 0,
+                giant: g.clone(),
             };
             run.adopt(&s, minmax);
             run
@@ -748,7 +775,7 @@ pub fn solve_minmax(
         } else {
             stall += MINMAX_EPOCH;
         }
-        if epoch.is_multiple_of(4) && runs > 1 {
+        if epoch.is_multiple_of(MIGRATE_EVERY) && runs > 1 {
             let worst = (0..runs)
                 .max_by(|&x, &y| {
                     let (kx, ky) = (
