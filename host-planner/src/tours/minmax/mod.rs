@@ -34,6 +34,9 @@ use super::costs::Costs;
 use super::local_search::LocalSearch;
 use super::{Matrix, Shape, TspOptions, solve_tsp};
 
+mod search;
+use search::{MIGRATE_EVERY, Run};
+
 /// Iterations per epoch of the min-max search.
 pub const MINMAX_EPOCH: u64 = 20;
 
@@ -539,106 +542,6 @@ impl Problem<'_> {
             i = j;
         }
         routes
-    }
-}
-
-/// One independent search.
-#[derive(Debug)]
-struct Run<'a> {
-    rng: ChaCha8Rng,
-    /// The problem this search optimises: for min-max, total excess over a bound just below
-    /// the best longest tour, then total length (a smoother landscape than the maximum).
-    search: Problem<'a>,
-    cur: Sol,
-    /// Best solution under `search` since the bound last moved (record-to-record reference).
-    rec: Sol,
-    /// Best solution under the true objective.
-    bst: Sol,
-    since: u64,
-    /// The giant tour (targets) restarts split at a random rotation.
-    giant: Vec<usize>,
-}
-
-/// Record-to-record deviation accepted above the record.
-const DEVIATION: f64 = 0.03;
-
-/// Non-improving iterations after which a search restarts from the split of the giant tour at
-/// a random rotation and orientation (a fresh sector partition).
-const RESTART_AFTER: u64 = 200;
-
-/// Epochs between migrations of the best solution into the worst search.
-const MIGRATE_EVERY: u64 = 4;
-
-/// Weight of the excess over the bound against the total length in the acceptance test.
-const PENALTY: f64 = 2.0;
-
-impl Run<'_> {
-    fn scalar(&self, s: &Sol) -> f64 {
-        let k = self.search.key(&s.costs);
-        if k.len() == 2 {
-            PENALTY * k[0] + k[1]
-        } else {
-            k[0]
-        }
-    }
-
-    /// Restarts from `s` (a new best): for min-max the bound drops just below its longest tour.
-    fn adopt(&mut self, s: &Sol, minmax: bool) {
-        if minmax {
-            let max = s.costs.iter().copied().fold(0.0, f64::max);
-            self.search.endurance = Some(vec![max * (1.0 - 1e-4); s.costs.len()]);
-        }
-        self.cur = s.clone();
-        self.rec = s.clone();
-    }
-
-    fn epoch(&mut self, prob: &Problem<'_>, minmax: bool) {
-        for _ in 0..MINMAX_EPOCH {
-            let mut cand = self.cur.clone();
-            self.search.perturb(&mut cand, &mut self.rng);
-            self.search.improve(&mut cand, &mut self.rng);
-            if better(&prob.key(&cand.costs), &prob.key(&self.bst.costs)) {
-                self.bst = cand.clone();
-                self.since = 0;
-                if minmax {
-                    self.adopt(&cand, true);
-                    continue;
-                }
-            } else {
-                self.since += 1;
-            }
-            let (fc, fr, fu) = (
-                self.scalar(&cand),
-                self.scalar(&self.rec),
-                self.scalar(&self.cur),
-            );
-
-            if fc < fr {
-                self.rec = cand.clone();
-            }
-            if fc < fu || fc <= fr + DEVIATION * fr.abs() {
-                self.cur = cand;
-            }
-            if self.since > 0 && self.since.is_multiple_of(RESTART_AFTER) {
-                if !self.giant.is_empty() {
-                    let k = self.rng.random_range(0..self.giant.len());
-                    let mut g: Vec<usize> = self.giant[k..]
-                        .iter()
-                        .chain(&self.giant[..k])
-                        .copied()
-                        .collect();
-                    if self.rng.random_bool(0.5) {
-                        g.reverse();
-                    }
-                    let mut s = self.search.eval(self.search.split(&g));
-                    self.search.improve(&mut s, &mut self.rng);
-                    self.cur = s.clone();
-                    self.rec = s;
-                } else {
-                    self.cur = self.rec.clone();
-                }
-            }
-        }
     }
 }
 
