@@ -27,7 +27,7 @@ const DEVIATION: f64 = 0.03;
 
 /// Non-improving iterations after which a search restarts from the split of the giant tour at
 /// a random rotation and orientation (a fresh sector partition).
-const RESTART_AFTER: u64 = 200;
+const RESTART_AFTER: u64 = 100;
 
 /// Epochs between migrations of the best solution into the worst search.
 pub(super) const MIGRATE_EVERY: u64 = 4;
