@@ -1,13 +1,13 @@
 //! The margin monitor: cross-track error plus position uncertainty against the current leg's
 //! corridor half-width, graded with hysteresis.
 //!
-//! The *usage* of the corridor is `u = (xte + σ)/w`, where `xte` is the estimated distance from
-//! the leg's centreline, `σ` the position uncertainty (the budget's `e_pos` unless the estimator
-//! says otherwise) and `w` the leg's half-width. `u ≥ 1` means the true position may already be
-//! outside the corridor: a breach. Caution and warning fire at the configured fractions of the
-//! part of the corridor left after the uncertainty, `(xte)/(w − σ)`, so that a vehicle flying on the
-//! centreline is always `Normal`. A level is left only when the usage falls below its threshold
-//! minus the hysteresis, so alarms do not chatter.
+//! With `xte` the estimated horizontal distance from the leg's centreline, `σ` the position
+//! uncertainty (the budget's `e_pos`) and `w` the leg's half-width, the true position may be
+//! outside the corridor once `xte + σ ≥ w`: a breach. The monitor grades the *usage* of the
+//! tracking allowance, `u = xte/(w − σ)` (breach at `u ≥ 1`, the same condition), so that a
+//! vehicle on the centreline is always `Normal` and caution/warning fire at the configured
+//! fractions of the room actually left for tracking. A level is left only when the usage falls
+//! below its threshold minus the hysteresis, one level at a time, so alarms do not chatter.
 
 use crate::autopilot::MarginLevel;
 use crate::mission::FailsafeConfig;
