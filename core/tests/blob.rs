@@ -83,7 +83,10 @@ fn every_single_byte_change_is_rejected_with_a_specific_error() {
         bad[pos] = blob[pos];
     }
     assert_eq!(count, blob.len() * 255);
-    println!("{} bytes, {count} single-byte changes, all rejected", blob.len());
+    println!(
+        "{} bytes, {count} single-byte changes, all rejected",
+        blob.len()
+    );
 }
 
 #[test]
