@@ -187,6 +187,10 @@ fn hold_pattern(
     )
 }
 
+/// A predicted conflict counts as cleared once the predicted separation reaches this multiple
+/// of the separation distance.
+pub const CLEAR_FACTOR: f32 = 1.5;
+
 /// Vertical climb/descent rate used for layer changes, m/s.
 pub const LAYER_RATE: f32 = 2.0;
 /// Distance to the final waypoint within which a route counts as completed, m (at least).
@@ -466,7 +470,10 @@ impl Autopilot {
         let predicted_separation = approach.map_or(f32::INFINITY, |a| a.distance);
         let conflict = predicted_separation < self.mission.failsafe.separation;
         alarms.conflict = conflict;
-        self.separation_logic(t, conflict, approach);
+        // Clearing needs 1.5 × the separation (hysteresis: a conflict found at the edge of the
+        // horizon must not flicker away when the layer change slows the closing speed).
+        let clear = predicted_separation >= CLEAR_FACTOR * self.mission.failsafe.separation;
+        self.separation_logic(t, conflict, clear, approach);
 
         // 7. Altitude layer and completion.
         let r = self.apply_altitude(r, t);
@@ -845,9 +852,22 @@ impl Autopilot {
         }
     }
 
-    fn separation_logic(&mut self, t: f32, conflict: bool, approach: Option<separation::Approach>) {
+    /// Conflict → fallback layer and back. Two vehicles running this same core see the same
+    /// conflict; if both changed layer they could meet again there. So the vehicle with the
+    /// higher id yields first; the other yields too only if the conflict is still predicted
+    /// within half the horizon (the other vehicle did not move, e.g. it has no working core).
+    fn separation_logic(
+        &mut self,
+        t: f32,
+        conflict: bool,
+        clear: bool,
+        approach: Option<separation::Approach>,
+    ) {
+        let yields = approach.is_some_and(|a| {
+            a.vehicle < self.mission.vehicle_id || a.after <= 0.5 * self.mission.failsafe.horizon
+        });
         match (self.state, self.fallback) {
-            (FlightState::Follow, _) if conflict => {
+            (FlightState::Follow, _) if conflict && yields => {
                 if let Some(a) = approach {
                     self.events.push(
                         t,
@@ -862,7 +882,7 @@ impl Autopilot {
                 self.set_state(t, FlightState::Fallback);
             }
             (FlightState::Fallback, Some(FallbackCause::Conflict)) => {
-                if conflict {
+                if !clear {
                     self.clear_since = None;
                 } else {
                     let since = *self.clear_since.get_or_insert(t);

@@ -489,3 +489,73 @@ fn rejected_blob_never_flies() {
         assert!(out.alarms.blob_rejected);
     }
 }
+
+/// A straight 200 m route at 30 m, flown east (`east`) or west at 8 m/s from t = 1 s.
+fn line_mission(id: u8, east: bool) -> Mission {
+    let mut m = common::square_mission();
+    m.vehicle_id = id;
+    m.fleet_size = 2;
+    m.layers.layers[1] = 45.0;
+    m.failsafe.separation = 10.0;
+    m.failsafe.horizon = 8.0;
+    m.route.clear();
+    let (a, b) = if east { (0.0, 200.0) } else { (200.0, 0.0) };
+    for (k, x) in [a, b].iter().enumerate() {
+        m.route
+            .push(sortie_core::mission::Waypoint {
+                pos: [*x, 0.0, 30.0],
+                t: 1.0 + 25.0 * k as f32,
+                speed: 8.0,
+                half_width: 7.75,
+            })
+            .unwrap();
+    }
+    m
+}
+
+#[test]
+fn two_cores_head_on_only_the_higher_id_changes_layer() {
+    let ms = [line_mission(0, true), line_mission(1, false)];
+    let blobs: Vec<Vec<u8>> = ms.iter().map(|m| common::encode(m, &[])).collect();
+    let mut aps: Vec<Autopilot> = blobs.iter().map(|b| Autopilot::from_blob(b)).collect();
+    let mut vs: Vec<Eq4Vehicle> = ms
+        .iter()
+        .map(|m| Eq4Vehicle::new(m.route[0].pos, &m.profile))
+        .collect();
+    let mut states: Vec<Vec<FlightState>> = vec![vec![PreFlight]; 2];
+    let mut min_d = f32::INFINITY;
+    for k in 0..3000 {
+        let t = k as f32 * 0.01;
+        let reports: Vec<NeighbourReport> = (0..2)
+            .map(|i| NeighbourReport {
+                vehicle: i as u8,
+                pos: vs[i].x,
+                vel: vs[i].v,
+                t,
+            })
+            .collect();
+        for i in 0..2 {
+            let mut input = StepInput::new(t, vs[i].x, vs[i].v);
+            let others = [reports[1 - i]];
+            input.neighbours = &others;
+            let out = aps[i].step(&input);
+            if states[i].last() != Some(&out.state) {
+                states[i].push(out.state);
+            }
+            vs[i].step(&out.velocity_setpoint);
+        }
+        let d = ((vs[0].x[0] - vs[1].x[0]).powi(2)
+            + (vs[0].x[1] - vs[1].x[1]).powi(2)
+            + (vs[0].x[2] - vs[1].x[2]).powi(2))
+        .sqrt();
+        min_d = min_d.min(d);
+    }
+    let ev: Vec<_> = aps[1].events().map(|e| (e.t, e.kind)).collect();
+    assert_eq!(states[0], [PreFlight, Follow, Done]);
+    assert_eq!(
+        states[1],
+        [PreFlight, Follow, Fallback, Follow, Done],
+        "{ev:?}"
+    );
+    assert!(min_d >= 10.0, "separation {min_d}");
+}
