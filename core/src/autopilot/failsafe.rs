@@ -1,0 +1,348 @@
+//! Commands and failsafes: hold/resume, contingency switch, return to base, conflict logic.
+
+use super::io::{Alarms, Command};
+use super::{Autopilot, FallbackCause, FlightState, StepInput};
+use crate::events::EventKind;
+use crate::mission::{self, FailsafeAction, Waypoint};
+use crate::reference::Reference;
+use crate::{replan, separation, vec3};
+
+impl Autopilot {
+    pub(super) fn command(
+        &mut self,
+        c: Command,
+        input: &StepInput<'_>,
+        pos: &[f32; 3],
+        _vel: &[f32; 3],
+        alarms: &mut Alarms,
+    ) {
+        let t = input.t;
+        let ok = match c {
+            Command::ReverseLaunch => {
+                if self.state == FlightState::PreFlight {
+                    replan::reverse(&mut self.mission.route);
+                    self.reference = Reference::new();
+                    self.events.push(t, EventKind::LaunchReversed);
+                    true
+                } else {
+                    false
+                }
+            }
+            Command::VehicleLost(k) => self.contingency(k, input, pos),
+            Command::Hold => {
+                if self.is_flying_route() {
+                    self.failsafe(
+                        FailsafeAction::HoldOnCentreline,
+                        t,
+                        pos,
+                        FallbackCause::Breach,
+                    );
+                    true
+                } else {
+                    false
+                }
+            }
+            Command::Resume => {
+                if self.state == FlightState::Hold && self.hold.is_some() {
+                    self.resume_pending = true;
+                    true
+                } else {
+                    false
+                }
+            }
+            Command::ReturnToBase => {
+                if matches!(
+                    self.state,
+                    FlightState::Follow | FlightState::Fallback | FlightState::Hold
+                ) {
+                    self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+                    true
+                } else {
+                    false
+                }
+            }
+        };
+        if !ok {
+            alarms.command_failed = true;
+            self.events.push(t, EventKind::CommandRejected);
+        }
+    }
+
+    pub(super) fn contingency(&mut self, k: u8, input: &StepInput<'_>, pos: &[f32; 3]) -> bool {
+        let t = input.t;
+        if k >= 16 || k == self.mission.vehicle_id {
+            return false;
+        }
+        self.lost |= 1u16 << k;
+        if !matches!(
+            self.state,
+            FlightState::PreFlight
+                | FlightState::Follow
+                | FlightState::Fallback
+                | FlightState::Hold
+        ) {
+            return false;
+        }
+        let index = self.mission.contingencies;
+        let covered = index.covered & (1u16 << k) != 0;
+        if !covered {
+            self.events
+                .push(t, EventKind::ContingencyMissing { lost: k });
+            return false;
+        }
+        // Keep what the transit needs before the route buffer is overwritten.
+        let dep = self.departure(t, pos);
+        let loaded = mission::contingency_at(input.blob, &index, k, &mut self.mission.route);
+        let ok = matches!(loaded, Ok(true))
+            && replan::rotate_to_nearest(&mut self.mission.route, &dep.ahead.pos).is_ok()
+            && replan::prefix_transit(&mut self.mission, &mut self.planner, &dep, t).is_ok();
+        if !ok {
+            // The route buffer may be partly overwritten: the only safe route left is home.
+            self.events
+                .push(t, EventKind::ContingencyMissing { lost: k });
+            self.mission.route.clear();
+            self.return_home(t, pos, None);
+            return false;
+        }
+        let n = u16::try_from(self.mission.route.len()).unwrap_or(u16::MAX);
+        self.events.push(
+            t,
+            EventKind::Contingency {
+                lost: k,
+                waypoints: n,
+            },
+        );
+        self.reference = Reference::new();
+        self.time_offset = 0.0;
+        self.hold = None;
+        if self.state != FlightState::PreFlight {
+            self.set_state(t, FlightState::Follow);
+        }
+        true
+    }
+
+    /// Leaves a hold after a `Resume` command: at once for a hover-capable vehicle; for a
+    /// fixed-wing when its hold circle next passes the entry angle, where it flies along the leg
+    /// (resuming mid-circle would point it the wrong way). The route is re-timed by the length
+    /// of the hold.
+    pub(super) fn try_resume(&mut self, t: f32) {
+        let (FlightState::Hold, true, Some((_, since))) =
+            (self.state, self.resume_pending, self.hold)
+        else {
+            return;
+        };
+        let p = &self.mission.profile;
+        let aligned = if p.hover || p.vmin <= 0.0 || p.amax <= 0.0 {
+            true
+        } else {
+            let r = 1.25 * p.vmin * p.vmin / p.amax;
+            let lap = core::f32::consts::TAU * r / p.vmin;
+            let into = libm::fmodf((t - since).max(0.0), lap);
+            into < p.period * 1.5
+        };
+        if aligned {
+            self.resume_pending = false;
+            self.time_offset += t - since;
+            self.hold = None;
+            self.breach_handled = false;
+            self.set_state(t, FlightState::Follow);
+        }
+    }
+
+    /// Where the vehicle leaves its route now (for a transit or the return).
+    pub(super) fn departure(&mut self, t: f32, pos: &[f32; 3]) -> replan::Departure {
+        let phase = self.reference_point(t).phase;
+        let leg = usize::from(self.leg_index(phase));
+        let route = &self.mission.route;
+        let (ahead, half_width, heading) = match (route.get(leg), route.get(leg + 1)) {
+            (Some(a), Some(b)) => (*b, a.half_width, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]),
+            (Some(a), None) => (*a, a.half_width, [0.0; 2]),
+            _ => (
+                Waypoint {
+                    pos: *pos,
+                    t,
+                    speed: 0.0,
+                    half_width: self.mission.budget.et1,
+                },
+                self.mission.budget.et1,
+                [0.0; 2],
+            ),
+        };
+        let z = if self.z_cmd.is_finite() {
+            self.z_cmd
+        } else {
+            pos[2]
+        };
+        replan::Departure {
+            pos: *pos,
+            ahead,
+            heading,
+            half_width,
+            z: vec3::clampf(
+                z,
+                self.mission.profile.alt_min,
+                self.mission.profile.alt_max,
+            ),
+        }
+    }
+
+    /// Carries out a failsafe action.
+    pub(super) fn failsafe(
+        &mut self,
+        action: FailsafeAction,
+        t: f32,
+        pos: &[f32; 3],
+        cause: FallbackCause,
+    ) {
+        match action {
+            FailsafeAction::HoldOnCentreline => {
+                if self.state == FlightState::Hold {
+                    return;
+                }
+                let r = self.reference_point(t);
+                let leg = usize::from(self.leg_index(r.phase));
+                let route = &self.mission.route;
+                let point = match (route.get(leg), route.get(leg + 1)) {
+                    (Some(a), Some(b)) => crate::geometry::closest_on_segment(pos, &a.pos, &b.pos),
+                    _ => r.pos,
+                };
+                let heading = match (route.get(leg), route.get(leg + 1)) {
+                    (Some(a), Some(b)) => [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]],
+                    _ => [0.0, 1.0],
+                };
+                // Anticlockwise circle: direction (−sin a, cos a) equals the heading at a0.
+                self.hold_angle = libm::atan2f(-heading[0], heading[1]);
+                self.hold = Some((point, t));
+                self.resume_pending = false;
+                self.set_state(t, FlightState::Hold);
+            }
+            FailsafeAction::ClimbToFallback => {
+                self.fallback = Some(cause);
+                self.clear_since = None;
+                self.set_state(t, FlightState::Fallback);
+            }
+            FailsafeAction::ReturnToBase => {
+                let r = self.reference_point(t);
+                let leg = usize::from(self.leg_index(r.phase));
+                self.return_home(t, pos, Some(leg));
+            }
+        }
+    }
+
+    /// Plans and enters the return to base; holds where it is if no route exists.
+    pub(super) fn return_home(&mut self, t: f32, pos: &[f32; 3], leg: Option<usize>) {
+        let route = &self.mission.route;
+        let (ahead, hw, heading) = match leg.and_then(|i| Some((route.get(i)?, route.get(i + 1)?)))
+        {
+            Some((a, b)) => (*b, a.half_width, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]),
+            None => (
+                Waypoint {
+                    pos: *pos,
+                    t,
+                    speed: 0.0,
+                    half_width: self.mission.budget.et1,
+                },
+                self.mission.budget.et1,
+                [0.0; 2],
+            ),
+        };
+        let z = if self.z_cmd.is_finite() {
+            self.z_cmd
+        } else {
+            pos[2]
+        };
+        let z = vec3::clampf(
+            z,
+            self.mission.profile.alt_min,
+            self.mission.profile.alt_max,
+        );
+        // Work on a copy of the route header so a failure can fall back to holding.
+        let saved_first = self.mission.route.first().copied();
+        match replan::return_to_base(
+            &mut self.mission,
+            &mut self.planner,
+            pos,
+            &ahead,
+            hw,
+            heading,
+            z,
+            t,
+        ) {
+            Ok((nodes, length)) => {
+                self.events
+                    .push(t, EventKind::ReturnPlanned { nodes, length });
+                self.reference = Reference::new();
+                self.time_offset = 0.0;
+                self.hold = None;
+                self.fallback = None;
+                self.set_state(t, FlightState::Return);
+            }
+            Err(_) => {
+                self.events.push(t, EventKind::ReturnFailed);
+                // return_to_base only rewrites the route after a path was found, so on error the
+                // route is intact, unless the path did not fit; then hold where we are.
+                if self.mission.route.len() < 2 {
+                    self.mission.route.clear();
+                    let w = Waypoint {
+                        pos: [pos[0], pos[1], z],
+                        t,
+                        speed: 0.0,
+                        half_width: saved_first.map_or(self.mission.budget.et1, |w| w.half_width),
+                    };
+                    let _ = self.mission.route.push(w);
+                    let _ = self.mission.route.push(Waypoint { t: t + 1.0, ..w });
+                }
+                self.hold = Some(([pos[0], pos[1], z], t));
+                self.resume_pending = false;
+                self.hold_angle = 0.0;
+                self.set_state(t, FlightState::Hold);
+            }
+        }
+    }
+
+    /// Conflict → fallback layer and back. Two vehicles running this same core see the same
+    /// conflict; if both changed layer they could meet again there. So the vehicle with the
+    /// higher id yields first; the other yields too only if the conflict is still predicted
+    /// within half the horizon (the other vehicle did not move, e.g. it has no working core).
+    pub(super) fn separation_logic(
+        &mut self,
+        t: f32,
+        conflict: bool,
+        clear: bool,
+        approach: Option<separation::Approach>,
+    ) {
+        let yields = approach.is_some_and(|a| {
+            a.vehicle < self.mission.vehicle_id || a.after <= 0.5 * self.mission.failsafe.horizon
+        });
+        match (self.state, self.fallback) {
+            (FlightState::Follow, _) if conflict && yields => {
+                if let Some(a) = approach {
+                    self.events.push(
+                        t,
+                        EventKind::ConflictPredicted {
+                            vehicle: a.vehicle,
+                            distance: a.distance,
+                        },
+                    );
+                }
+                self.fallback = Some(FallbackCause::Conflict);
+                self.clear_since = None;
+                self.set_state(t, FlightState::Fallback);
+            }
+            (FlightState::Fallback, Some(FallbackCause::Conflict)) => {
+                if !clear {
+                    self.clear_since = None;
+                } else {
+                    let since = *self.clear_since.get_or_insert(t);
+                    if t - since >= self.mission.failsafe.clear_time {
+                        self.events.push(t, EventKind::ConflictCleared);
+                        self.fallback = None;
+                        self.clear_since = None;
+                        self.set_state(t, FlightState::Follow);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}
