@@ -18,8 +18,16 @@ fn autopilot_fits_the_ram_budget() {
     assert!(m + r <= a);
 }
 
+/// A mutable static of the empty autopilot, as a firmware keeps it (`nm` shows it in `.bss`:
+/// `Autopilot::empty()` is all-zero, so it costs no flash initialiser).
+static SLOT: std::sync::Mutex<Autopilot> = std::sync::Mutex::new(Autopilot::empty());
+
 #[test]
 fn empty_autopilot_is_const_and_idle() {
+    let mut guard = SLOT.lock().unwrap();
+    let out = guard.step(&sortie_core::StepInput::new(0.5, [0.0; 3], [0.0; 3]));
+    assert_eq!(out.velocity_setpoint, [0.0; 3]);
+    drop(guard);
     static EMPTY: Autopilot = Autopilot::empty();
     let mut ap = EMPTY.clone();
     let out = ap.step(&sortie_core::StepInput::new(1.0, [0.0; 3], [0.0; 3]));

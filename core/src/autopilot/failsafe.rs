@@ -217,7 +217,7 @@ impl Autopilot {
                 self.set_state(t, FlightState::Hold);
             }
             FailsafeAction::ClimbToFallback => {
-                self.fallback = Some(cause);
+                self.fallback = cause;
                 self.clear_since = None;
                 self.set_state(t, FlightState::Fallback);
             }
@@ -274,7 +274,7 @@ impl Autopilot {
                 self.reference = Reference::new();
                 self.time_offset = 0.0;
                 self.hold = None;
-                self.fallback = None;
+                self.fallback = FallbackCause::Off;
                 self.set_state(t, FlightState::Return);
             }
             Err(_) => {
@@ -325,18 +325,18 @@ impl Autopilot {
                         },
                     );
                 }
-                self.fallback = Some(FallbackCause::Conflict);
+                self.fallback = FallbackCause::Conflict;
                 self.clear_since = None;
                 self.set_state(t, FlightState::Fallback);
             }
-            (FlightState::Fallback, Some(FallbackCause::Conflict)) => {
+            (FlightState::Fallback, FallbackCause::Conflict) => {
                 if !clear {
                     self.clear_since = None;
                 } else {
                     let since = *self.clear_since.get_or_insert(t);
                     if t - since >= self.mission.failsafe.clear_time {
                         self.events.push(t, EventKind::ConflictCleared);
-                        self.fallback = None;
+                        self.fallback = FallbackCause::Off;
                         self.clear_since = None;
                         self.set_state(t, FlightState::Follow);
                     }

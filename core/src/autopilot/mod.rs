@@ -22,9 +22,23 @@ pub use io::{Alarms, Command, FlightState, MarginLevel, NeighbourReport, StepInp
 
 /// Why the vehicle flies at the fallback layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
 enum FallbackCause {
-    Conflict,
-    Breach,
+    /// Not at the fallback layer.
+    Off = 0,
+    /// A predicted conflict with a neighbour.
+    Conflict = 1,
+    /// A margin breach (or a commanded failsafe) chose the fallback layer.
+    Breach = 2,
+}
+
+/// Outcome of the pre-flight check. `repr(u8)` with `Accepted = 0` (and [`FallbackCause::Off`]
+/// = 0) keep [`Autopilot::empty`] all-zero, so a `static` of it lands in `.bss`, not `.data`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+enum Rejection {
+    Accepted = 0,
+    Rejected(DecodeError) = 1,
 }
 
 /// A predicted conflict counts as cleared once the predicted separation reaches this multiple
@@ -41,7 +55,7 @@ pub const ARRIVAL_RADIUS: f32 = 2.0;
 pub struct Autopilot {
     mission: Mission,
     state: FlightState,
-    reject: Option<DecodeError>,
+    reject: Rejection,
     reference: Reference,
     tracker: Tracker,
     margin: MarginMonitor,
@@ -55,7 +69,7 @@ pub struct Autopilot {
     hold_angle: f32,
     /// A `Resume` was commanded and waits for the hold circle to face along the leg.
     resume_pending: bool,
-    fallback: Option<FallbackCause>,
+    fallback: FallbackCause,
     /// Mission time since which no conflict has been predicted (while in conflict fallback).
     clear_since: Option<f32>,
     /// Commanded altitude (slews between layers at [`LAYER_RATE`]); NaN until first used.
@@ -95,7 +109,7 @@ impl Autopilot {
         Self {
             mission: Mission::empty(),
             state: FlightState::PreFlight,
-            reject: None,
+            reject: Rejection::Accepted,
             reference: Reference::new(),
             tracker: Tracker {
                 kp: 0.0,
@@ -110,7 +124,7 @@ impl Autopilot {
             hold: None,
             hold_angle: 0.0,
             resume_pending: false,
-            fallback: None,
+            fallback: FallbackCause::Off,
             clear_since: None,
             z_cmd: 0.0,
             breach_handled: false,
@@ -145,7 +159,7 @@ impl Autopilot {
             Err(e) => {
                 self.mission.route.clear();
                 self.state = FlightState::Rejected;
-                self.reject = Some(e);
+                self.reject = Rejection::Rejected(e);
                 self.events.push(
                     0.0,
                     EventKind::State {
@@ -159,14 +173,14 @@ impl Autopilot {
 
     fn reset(&mut self) {
         self.state = FlightState::PreFlight;
-        self.reject = None;
+        self.reject = Rejection::Accepted;
         self.reference = Reference::new();
         self.margin = MarginMonitor::new();
         self.planner.build(&self.mission.roadmap);
         self.time_offset = 0.0;
         self.hold = None;
         self.resume_pending = false;
-        self.fallback = None;
+        self.fallback = FallbackCause::Off;
         self.clear_since = None;
         self.z_cmd = f32::NAN;
         self.breach_handled = false;
@@ -188,7 +202,10 @@ impl Autopilot {
 
     /// Why the blob was rejected, if it was.
     pub fn rejection(&self) -> Option<DecodeError> {
-        self.reject
+        match self.reject {
+            Rejection::Accepted => None,
+            Rejection::Rejected(e) => Some(e),
+        }
     }
 
     /// The mission being flown (its route is the active one: reversed, contingency or return).
@@ -435,7 +452,7 @@ impl Autopilot {
     /// Replaces the reference altitude by the commanded layer, slewing at [`LAYER_RATE`].
     fn apply_altitude(&mut self, mut r: RefPoint, _t: f32) -> RefPoint {
         // The fallback layer holds while the cause lasts, including after arrival.
-        let overriding = self.fallback.is_some()
+        let overriding = self.fallback != FallbackCause::Off
             && !matches!(self.state, FlightState::Follow | FlightState::Return);
         let target = if overriding {
             self.layer_altitude(self.mission.layers.fallback)
