@@ -89,8 +89,18 @@ fn main() {
     for cruise in [10.0f32, 8.0] {
         let plan = VehicleProfile { vmax: cruise, ..p };
         let f = fleet(
-            mission(0, 1, p, &timed_route(&[[0.0, 0.0, z], [1000.0, 0.0, z]], &plan, OPEN_FIELD_HALF_WIDTH, 0.0))
-                .expect("mission"),
+            mission(
+                0,
+                1,
+                p,
+                &timed_route(
+                    &[[0.0, 0.0, z], [1000.0, 0.0, z]],
+                    &plan,
+                    OPEN_FIELD_HALF_WIDTH,
+                    0.0,
+                ),
+            )
+            .expect("mission"),
         );
         let cfg = SimConfig {
             wind: WindConfig::from_speed_direction(3.0, 0.0),

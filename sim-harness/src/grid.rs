@@ -33,8 +33,10 @@ pub struct Segment {
     pub owner: u32,
 }
 
-/// Upper bound on the number of cells; the cell size grows to respect it.
-pub const MAX_CELLS: usize = 1 << 22;
+/// Upper bound on the number of cells (≈ 8 MiB of offsets for closed rings, 4 MiB for a
+/// polyline); the cell size grows to respect it, which lengthens the lists but keeps the
+/// distances exact.
+pub const MAX_CELLS: usize = 1 << 20;
 
 /// Offset of a cell's anchor from its centre, as fractions of the cell size.
 const ANCHOR: [f64; 2] = [0.137_281_828_459, 0.089_141_421_356];
@@ -98,7 +100,11 @@ impl SegmentGrid {
             closed,
             offsets: vec![0; nx * ny + 1],
             items: Vec::new(),
-            inside_offsets: vec![0; nx * ny + 1],
+            inside_offsets: if closed {
+                vec![0; nx * ny + 1]
+            } else {
+                Vec::new()
+            },
             inside: Vec::new(),
         };
         if !segs.is_empty() {
@@ -212,7 +218,9 @@ impl SegmentGrid {
     /// Scanline fill: for every row of centres, the even–odd intervals of each owner.
     fn fill_inside(&mut self, segs: &[Segment]) {
         let ncell = self.nx * self.ny;
-        let mut per_cell: Vec<Vec<u32>> = vec![Vec::new(); ncell];
+        // (cell, owner) pairs, pushed in owner order; a stable sort by cell keeps each cell's
+        // owners sorted.
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
         let mut xs: Vec<f64> = Vec::new();
         let mut start = 0;
         while start < segs.len() {
@@ -250,19 +258,22 @@ impl SegmentGrid {
                     let ix1 = ((pair[1] - self.origin[0]) / self.cell - xshift).ceil();
                     let ix1 = (ix1.max(0.0) as usize).min(self.nx);
                     for ix in ix0..ix1 {
-                        per_cell[iy * self.nx + ix].push(owner);
+                        pairs.push(((iy * self.nx + ix) as u32, owner));
                     }
                 }
             }
             start = end;
         }
-        let mut total = 0u32;
-        for (c, list) in per_cell.iter().enumerate() {
-            self.inside_offsets[c] = total;
-            total += list.len() as u32;
+        pairs.sort_by_key(|&(c, _)| c);
+        let mut next = 0usize;
+        for c in 0..ncell {
+            self.inside_offsets[c] = next as u32;
+            while next < pairs.len() && pairs[next].0 as usize == c {
+                next += 1;
+            }
         }
-        self.inside_offsets[ncell] = total;
-        self.inside = per_cell.into_iter().flatten().collect();
+        self.inside_offsets[ncell] = pairs.len() as u32;
+        self.inside = pairs.into_iter().map(|(_, o)| o).collect();
     }
 
     /// Signed distance from `p` to the segments, clamped to `[−cap, cap]`: positive outside,
