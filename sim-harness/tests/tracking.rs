@@ -169,3 +169,23 @@ fn paper_gust_on_the_square_adds_little_to_the_corners() {
     assert!(gusty - base < 0.5, "gust adds {} m to {base}", gusty - base);
     assert!(gusty <= et2(&p, std::f64::consts::FRAC_PI_2));
 }
+
+#[test]
+fn climbs_and_descents_are_tracked_in_3d() {
+    let p = fixed_wing();
+    let c = [[0.0, 0.0, 30.0], [200.0, 0.0, 45.0], [400.0, 0.0, 25.0]];
+    let route =
+        sortie_sim::scenario::timed_route(&c, &p, sortie_sim::scenario::OPEN_FIELD_HALF_WIDTH, 0.0);
+    let fleet = one(sortie_sim::scenario::mission(0, 1, p, &route).expect("valid"));
+    let v = run(&fleet, &World::empty(), &calm()).vehicles[0].clone();
+    assert!(v.completed, "{:?}", v.transitions);
+    // 15 m up over 200 m, then 20 m down: the vertical lag stays well under a metre, and the
+    // speed band holds in 3D.
+    assert!(
+        v.max_altitude_error > 0.01 && v.max_altitude_error < 1.0,
+        "altitude error {}",
+        v.max_altitude_error
+    );
+    assert!(v.max_cross_track < 0.5, "{}", v.max_cross_track);
+    assert!(v.min_airspeed >= 5.0 - 1e-9 && v.max_airspeed <= 10.0 + 1e-9);
+}
