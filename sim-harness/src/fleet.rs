@@ -46,26 +46,27 @@ pub struct SimConfig {
     pub gps: GpsConfig,
     /// How long past the latest planned arrival the run may go on, s.
     pub extra_time: f64,
-    /// Cross-track errors beyond this are reported as this value, m.
-    pub cross_track_cap: f64,
     /// Skip distance queries that a Lipschitz bound proves cannot change an extremum (the
     /// result is identical; `false` queries every step, to verify exactly that).
     pub skip_bounds: bool,
 }
 
 impl Default for SimConfig {
-    /// Seed 0, no wind, the paper's 2 m CEP, 60 s of slack, 50 m cross-track cap.
+    /// Seed 0, no wind, the paper's 2 m CEP, 60 s of slack, skip bounds on.
     fn default() -> Self {
         Self {
             seed: 0,
             wind: WindConfig::default(),
             gps: GpsConfig::default(),
             extra_time: 60.0,
-            cross_track_cap: 50.0,
             skip_bounds: true,
         }
     }
 }
+
+/// A cross-track cap that covers every error of interest (the paper's whole buffer is 13.75 m):
+/// the usual argument of [`Fleet::from_missions`] and [`Fleet::from_blobs`], m.
+pub const DEFAULT_CROSS_TRACK_CAP: f64 = 50.0;
 
 /// Why a fleet cannot be flown.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -73,6 +74,9 @@ pub enum SimError {
     /// No vehicle given.
     #[error("no mission to fly")]
     Empty,
+    /// The cross-track cap is not positive and finite.
+    #[error("cross-track cap {0} m must be positive")]
+    BadCap(f64),
     /// More vehicles than the core supports.
     #[error("{0} vehicles: at most {MAX_VEHICLES} fly together")]
     TooManyVehicles(usize),
@@ -133,7 +137,7 @@ impl SimError {
             | Self::PeriodMismatch { index, .. }
             | Self::Invalid { index, .. } => Some(*index),
             Self::DuplicateVehicle { second, .. } => Some(*second),
-            Self::Empty | Self::TooManyVehicles(_) => None,
+            Self::Empty | Self::BadCap(_) | Self::TooManyVehicles(_) => None,
         }
     }
 }
@@ -173,6 +177,9 @@ impl Fleet {
     }
 
     fn build(missions: Vec<(Mission, Vec<u8>)>, cap: f64) -> Result<Self, SimError> {
+        if !(cap.is_finite() && cap > 0.0) {
+            return Err(SimError::BadCap(cap));
+        }
         if missions.is_empty() {
             return Err(SimError::Empty);
         }

@@ -23,7 +23,8 @@ pub const CEP_PER_SIGMA: f64 = 1.177_410_022_515_474_6;
 /// Configuration of the GPS error model.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GpsConfig {
-    /// Horizontal circular error probable, metres (the paper: 2 m). Zero disables the error.
+    /// Horizontal circular error probable, metres (the paper: 2 m). Zero (or less) disables the
+    /// error.
     pub cep: f64,
     /// Fraction of the per-axis variance that is constant bias (the rest is correlated noise).
     pub bias_fraction: f64,

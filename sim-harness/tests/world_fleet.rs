@@ -136,6 +136,10 @@ fn bad_fleets_are_refused_with_the_reason() {
     assert!(matches!(e, SimError::Decode { index: 0, .. }), "{e}");
     assert!(e.to_string().starts_with("mission 0: blob rejected"), "{e}");
     assert!(matches!(
+        Fleet::from_missions(vec![m.clone()], 0.0),
+        Err(SimError::BadCap(_))
+    ));
+    assert!(matches!(
         Fleet::from_missions(vec![], 50.0),
         Err(SimError::Empty)
     ));

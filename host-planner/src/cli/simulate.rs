@@ -78,12 +78,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
         ..SimConfig::default()
     };
-    let fleet = Fleet::from_blobs(blobs, config.cross_track_cap).map_err(|e| {
-        match e.index().and_then(|i| names.get(i)) {
+    let fleet = Fleet::from_blobs(blobs, sortie_sim::fleet::DEFAULT_CROSS_TRACK_CAP).map_err(
+        |e| match e.index().and_then(|i| names.get(i)) {
             Some(name) => anyhow::anyhow!("{name}: {e}"),
             None => anyhow::anyhow!("{e}"),
-        }
-    })?;
+        },
+    )?;
     let world = World::empty();
     let metrics = sortie_sim::run(&fleet, &world, &config);
     if args.json {
