@@ -320,8 +320,9 @@ struct Flyer<'a> {
 }
 
 impl<'a> Flyer<'a> {
-    fn new(entry: &'a Entry, slot: usize, config: &SimConfig, dt: f64, world: &World) -> Self {
-        let mut rng = vehicle_rng(config.seed, slot);
+    fn new(entry: &'a Entry, config: &SimConfig, dt: f64, world: &World) -> Self {
+        // One stream per vehicle id, so the input order does not change anyone's randomness.
+        let mut rng = vehicle_rng(config.seed, usize::from(entry.mission.vehicle_id));
         let gps = GpsError::new(&config.gps, dt, &mut rng);
         let wind = WindState::new(&config.wind, dt, &mut rng);
         let pts = entry.route.points();
@@ -594,8 +595,7 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
     let mut flyers: Vec<Flyer<'_>> = fleet
         .entries
         .iter()
-        .enumerate()
-        .map(|(slot, e)| Flyer::new(e, slot, config, dt, world))
+        .map(|e| Flyer::new(e, config, dt, world))
         .collect();
     let n = flyers.len();
     let end = fleet.planned_end() + config.extra_time.max(0.0);

@@ -17,9 +17,9 @@ pub fn run_seed(base: u64, index: u64) -> u64 {
     mix(base ^ mix(index))
 }
 
-/// The RNG of vehicle slot `slot` in a run with seed `seed`: ChaCha8, one stream per vehicle.
-pub fn vehicle_rng(seed: u64, slot: usize) -> ChaCha8Rng {
+/// The RNG of vehicle `vehicle` in a run with seed `seed`: ChaCha8, one stream per vehicle.
+pub fn vehicle_rng(seed: u64, vehicle: usize) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(slot as u64);
+    rng.set_stream(vehicle as u64);
     rng
 }

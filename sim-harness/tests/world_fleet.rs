@@ -89,6 +89,54 @@ fn separation_between_vehicles() {
 }
 
 #[test]
+fn input_order_does_not_change_any_vehicle() {
+    let cfg = SimConfig {
+        seed: 11,
+        gps: GpsConfig::default(),
+        ..SimConfig::default()
+    };
+    let p = fixed_wing();
+    let z = p.alt_nominal;
+    let a = mission(
+        0,
+        2,
+        p,
+        &timed_route(
+            &[[0.0, 0.0, z], [200.0, 0.0, z]],
+            &p,
+            OPEN_FIELD_HALF_WIDTH,
+            0.0,
+        ),
+    )
+    .expect("a");
+    let b = mission(
+        1,
+        2,
+        p,
+        &timed_route(
+            &[[100.0, -100.0, z], [100.0, 100.0, z]],
+            &p,
+            OPEN_FIELD_HALF_WIDTH,
+            0.0,
+        ),
+    )
+    .expect("b");
+    let ab = run(
+        &Fleet::from_missions(vec![a.clone(), b.clone()], 50.0).expect("ab"),
+        &World::empty(),
+        &cfg,
+    );
+    let ba = run(
+        &Fleet::from_missions(vec![b, a], 50.0).expect("ba"),
+        &World::empty(),
+        &cfg,
+    );
+    assert_eq!(ab.vehicles[0], ba.vehicles[1]);
+    assert_eq!(ab.vehicles[1], ba.vehicles[0]);
+    assert_eq!(ab.min_separation, ba.min_separation);
+}
+
+#[test]
 fn skip_bounds_change_no_metric() {
     let noisy = |skip| SimConfig {
         seed: 3,
