@@ -12,7 +12,8 @@
 //! a bounded version: total excess over a bound just below the best longest tour (weighted
 //! `PENALTY`), then total length, which is a far smoother landscape than the maximum itself; the
 //! bound drops whenever a better longest tour appears. Acceptance is record-to-record (within
-//! `DEVIATION` = 3 % of the record under the current bound).
+//! `DEVIATION` = 3 % of the record under the current bound); a search that has not improved for
+//! `RESTART_AFTER` iterations restarts from the split of the giant tour at a random rotation.
 //!
 //! Solutions are compared lexicographically on the tour costs sorted longest first (so ties on
 //! the longest tour are broken by the second longest, and so on); for the energy objective on
@@ -32,6 +33,9 @@ use rayon::prelude::*;
 use super::costs::Costs;
 use super::local_search::LocalSearch;
 use super::{Matrix, Shape, TspOptions, solve_tsp};
+
+mod search;
+use search::{MIGRATE_EVERY, Run};
 
 /// Iterations per epoch of the min-max search.
 pub const MINMAX_EPOCH: u64 = 20;
@@ -541,81 +545,6 @@ impl Problem<'_> {
     }
 }
 
-/// One independent search.
-#[derive(Debug)]
-struct Run<'a> {
-    rng: ChaCha8Rng,
-    /// The problem this search optimises: for min-max, total excess over a bound just below
-    /// the best longest tour, then total length (a smoother landscape than the maximum).
-    search: Problem<'a>,
-    cur: Sol,
-    /// Best solution under `search` since the bound last moved (record-to-record reference).
-    rec: Sol,
-    /// Best solution under the true objective.
-    bst: Sol,
-    since: u64,
-}
-
-/// Record-to-record deviation accepted above the record.
-const DEVIATION: f64 = 0.03;
-
-/// Weight of the excess over the bound against the total length in the acceptance test.
-const PENALTY: f64 = 2.0;
-
-impl Run<'_> {
-    fn scalar(&self, s: &Sol) -> f64 {
-        let k = self.search.key(&s.costs);
-        if k.len() == 2 {
-            PENALTY * k[0] + k[1]
-        } else {
-            k[0]
-        }
-    }
-
-    /// Restarts from `s` (a new best): for min-max the bound drops just below its longest tour.
-    fn adopt(&mut self, s: &Sol, minmax: bool) {
-        if minmax {
-            let max = s.costs.iter().copied().fold(0.0, f64::max);
-            self.search.endurance = Some(vec![max * (1.0 - 1e-4); s.costs.len()]);
-        }
-        self.cur = s.clone();
-        self.rec = s.clone();
-    }
-
-    fn epoch(&mut self, prob: &Problem<'_>, minmax: bool) {
-        for _ in 0..MINMAX_EPOCH {
-            let mut cand = self.cur.clone();
-            self.search.perturb(&mut cand, &mut self.rng);
-            self.search.improve(&mut cand, &mut self.rng);
-            if better(&prob.key(&cand.costs), &prob.key(&self.bst.costs)) {
-                self.bst = cand.clone();
-                self.since = 0;
-                if minmax {
-                    self.adopt(&cand, true);
-                    continue;
-                }
-            } else {
-                self.since += 1;
-            }
-            let (fc, fr, fu) = (
-                self.scalar(&cand),
-                self.scalar(&self.rec),
-                self.scalar(&self.cur),
-            );
-
-            if fc < fr {
-                self.rec = cand.clone();
-            }
-            if fc < fu || fc <= fr + DEVIATION * fr.abs() {
-                self.cur = cand;
-            }
-            if self.since > 0 && self.since.is_multiple_of(400) {
-                self.cur = self.rec.clone();
-            }
-        }
-    }
-}
-
 /// Solves the min-max mTSP over `m`: vehicle `k` starts and ends at `depots[k]`; every other
 /// node is a target visited exactly once.
 pub fn solve_minmax(
@@ -709,6 +638,7 @@ pub fn solve_minmax(
                 rec: s.clone(),
                 bst: s.clone(),
                 since: 0,
+                giant: g.clone(),
             };
             run.adopt(&s, minmax);
             run
@@ -748,7 +678,7 @@ pub fn solve_minmax(
         } else {
             stall += MINMAX_EPOCH;
         }
-        if epoch.is_multiple_of(4) && runs > 1 {
+        if epoch.is_multiple_of(MIGRATE_EVERY) && runs > 1 {
             let worst = (0..runs)
                 .max_by(|&x, &y| {
                     let (kx, ky) = (
