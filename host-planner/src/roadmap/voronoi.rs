@@ -255,11 +255,20 @@ pub fn build(
         .iter()
         .map(|s| Line::new(Point::new(s[0][0], s[0][1]), Point::new(s[1][0], s[1][1])));
     let t0 = std::time::Instant::now();
-    let diagram = Builder::<i32>::default()
-        .with_segments(lines)
-        .map_err(err)?
-        .build()
-        .map_err(err)?;
+    // boostvoronoi documents remaining bugs inherited from Boost; a panic inside the sweep is
+    // turned into an error naming the stage rather than taking the planner down.
+    let sweep = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        Builder::<i32>::default().with_segments(lines)?.build()
+    }));
+    let diagram = match sweep {
+        Ok(r) => r.map_err(err)?,
+        Err(_) => {
+            return Err(VoronoiError(format!(
+                "the sweep panicked on {} segments (degenerate input after snapping?)",
+                sites.grid.len()
+            )));
+        }
+    };
     let mut out = VoronoiOut {
         vertices: diagram
             .vertices()
