@@ -8,10 +8,12 @@
 //! 3. merge chains of degree-2 vertices into polyline edges (where the bend is flyable) and drop
 //!    dead-end edges shorter than `spur_max_length` (spurs toward concave corners and their
 //!    stumps), repeatedly; optionally every dead end;
-//! 4. split into connected components, keep the largest (or all).
+//! 4. split into connected components, keep the largest (or all);
+//! 5. cut edges longer than `max_edge_length` into even pieces (see [`super::split`]).
 
 use super::graph::{Edge, Node, Roadmap};
-use super::voronoi::{EdgeClass, Sites, VoronoiOut};
+use super::split::{Chain, Cut, split};
+use super::voronoi::{EdgeClass, Site, Sites, VoronoiOut};
 use std::collections::BTreeMap;
 
 /// Counts of what each filter kept or dropped.
@@ -36,10 +38,19 @@ pub struct FilterStats {
     pub dropped_dead_ends: usize,
     /// Connected components after the filters above.
     pub components: usize,
-    /// Edges per component, largest first.
+    /// Edges per component, largest first (before long edges are cut: each cut adds one).
     pub component_edges: Vec<usize>,
     /// Edges in components that were not kept.
     pub dropped_small_components: usize,
+    /// Nodes added by cutting edges longer than `max_edge_length_m` (both kinds below).
+    pub split_nodes: usize,
+    /// Of those, at merged Voronoi vertices.
+    pub split_at_voronoi_vertices: usize,
+    /// Of those, at interpolated points of the polyline.
+    pub split_at_interpolated_points: usize,
+    /// Edges still longer than `max_edge_length_m` (no point of them admits a straight-through
+    /// node for the turn profile).
+    pub long_edges_unsplit: usize,
     /// Nodes in the final roadmap.
     pub nodes: usize,
     /// Edges in the final roadmap.
@@ -83,6 +94,8 @@ pub struct FilterOptions {
     pub turn_profile: (f64, f64, f64),
     /// Keep every component.
     pub keep_all_components: bool,
+    /// Longest edge; longer ones are cut (0 = no limit), metres.
+    pub max_edge_length: f64,
 }
 
 /// Filters the diagram into a roadmap.
@@ -168,6 +181,8 @@ pub fn filter(vd: VoronoiOut, sites: &Sites, opt: FilterOptions) -> (Roadmap, Fi
         .map(|(e, &a)| {
             a.then(|| WorkEdge {
                 v: e.v,
+                seg_sites: vec![e.sites; e.polyline.len() - 1],
+                joints: Vec::new(),
                 length: e
                     .polyline
                     .windows(2)
@@ -222,14 +237,60 @@ pub fn filter(vd: VoronoiOut, sites: &Sites, opt: FilterOptions) -> (Roadmap, Fi
             }
             ends[k] = node_id[v as usize];
         }
-        edges.push(Edge {
-            a: ends[0],
-            b: ends[1],
-            polyline: e.polyline,
-            length: e.length,
-            clearance: e.clearance,
-        });
+        if opt.max_edge_length <= 0.0 || e.length <= opt.max_edge_length {
+            edges.push(Edge {
+                a: ends[0],
+                b: ends[1],
+                polyline: e.polyline,
+                length: e.length,
+                clearance: e.clearance,
+            });
+            continue;
+        }
+        let joints: Vec<(usize, u32, f64)> = e
+            .joints
+            .iter()
+            .map(|&(k, v)| (k, v, vd.vertex_clearance[v as usize]))
+            .collect();
+        let cut = split(
+            &Chain {
+                polyline: &e.polyline,
+                seg_sites: &e.seg_sites,
+                joints: &joints,
+            },
+            sites,
+            opt.max_edge_length,
+            opt.turn_profile,
+        );
+        stats.long_edges_unsplit += cut.unsplit as usize;
+        // Node ids of the cuts, in order along the edge.
+        let mut chain_nodes = vec![ends[0]];
+        for c in &cut.cuts {
+            let id = nodes.len() as u32;
+            if let Cut::Vertex { id: v, .. } = *c {
+                node_id[v as usize] = id;
+                stats.split_at_voronoi_vertices += 1;
+            } else {
+                stats.split_at_interpolated_points += 1;
+            }
+            nodes.push(Node {
+                pos: c.pos(),
+                clearance: c.clearance(),
+            });
+            chain_nodes.push(id);
+        }
+        chain_nodes.push(ends[1]);
+        for (k, piece) in cut.pieces.into_iter().enumerate() {
+            edges.push(Edge {
+                a: chain_nodes[k],
+                b: chain_nodes[k + 1],
+                polyline: piece.polyline,
+                length: piece.length,
+                clearance: piece.clearance,
+            });
+        }
     }
+    stats.split_nodes = stats.split_at_voronoi_vertices + stats.split_at_interpolated_points;
     stats.nodes = nodes.len();
     stats.edges = edges.len();
     (Roadmap::new(nodes, edges), stats)
@@ -238,6 +299,10 @@ pub fn filter(vd: VoronoiOut, sites: &Sites, opt: FilterOptions) -> (Roadmap, Fi
 /// An edge during simplification.
 struct WorkEdge {
     v: [u32; 2],
+    /// The two Voronoi sites of each polyline segment.
+    seg_sites: Vec<[Site; 2]>,
+    /// Merged Voronoi vertices inside the polyline: `(polyline index, vertex id)`, increasing.
+    joints: Vec<(usize, u32)>,
     polyline: Vec<[f64; 2]>,
     length: f64,
     clearance: f64,
@@ -253,6 +318,17 @@ fn departure(e: &WorkEdge, v: u32) -> [f64; 2] {
     let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
     let n = dx.hypot(dy).max(1e-300);
     [dx / n, dy / n]
+}
+
+/// Reverses a chain's polyline with its per-segment sites and joint indices.
+fn reverse_chain(poly: &mut [[f64; 2]], seg_sites: &mut [[Site; 2]], joints: &mut [(usize, u32)]) {
+    let last = poly.len() - 1;
+    poly.reverse();
+    seg_sites.reverse();
+    joints.reverse();
+    for j in joints.iter_mut() {
+        j.0 = last - j.0;
+    }
 }
 
 /// Merges degree-2 chains and prunes spurs until nothing changes.
@@ -296,17 +372,23 @@ fn simplify(
             }
             let e1 = work[i1].take().expect("checked");
             let e2 = work[i2].take().expect("checked");
-            let mut poly = e1.polyline;
+            let (mut poly, mut sites1, mut joints) = (e1.polyline, e1.seg_sites, e1.joints);
             if e1.v[1] != v {
-                poly.reverse();
+                reverse_chain(&mut poly, &mut sites1, &mut joints);
             }
-            let mut tail = e2.polyline;
+            let (mut tail, mut sites2, mut joints2) = (e2.polyline, e2.seg_sites, e2.joints);
             if e2.v[0] != v {
-                tail.reverse();
+                reverse_chain(&mut tail, &mut sites2, &mut joints2);
             }
+            let base = poly.len() - 1;
+            joints.push((base, v));
+            joints.extend(joints2.into_iter().map(|(k, x)| (k + base, x)));
             poly.extend_from_slice(&tail[1..]);
+            sites1.extend(sites2);
             work[i1] = Some(WorkEdge {
                 v: [u, w],
+                seg_sites: sites1,
+                joints,
                 polyline: poly,
                 length: e1.length + e2.length,
                 clearance: e1.clearance.min(e2.clearance),

@@ -12,6 +12,7 @@ pub mod geom;
 pub mod graph;
 pub mod layers;
 mod params;
+pub mod split;
 pub mod turn;
 pub mod voronoi;
 
@@ -155,6 +156,7 @@ pub fn build(
                 params.turn_amax_mps2,
             ),
             keep_all_components: params.keep_all_components,
+            max_edge_length: params.max_edge_length_m,
         },
     );
     lap("filter", &mut stage_ms);
@@ -273,7 +275,14 @@ mod tests {
         assert!(all.roadmap.nodes.iter().any(|n| n.pos[0] > 0.0));
         assert_eq!(
             all.roadmap.edges.len(),
-            all.stats.component_edges.iter().sum::<usize>()
+            all.stats.component_edges.iter().sum::<usize>() + all.stats.split_nodes
+        );
+        assert!(all.stats.split_nodes > 0, "the loops are longer than 60 m");
+        assert!(
+            all.roadmap
+                .edges
+                .iter()
+                .all(|e| e.length <= p.max_edge_length_m + 1e-9)
         );
         // With every dead end pruned, no node is a leaf.
         let cyc = build(

@@ -29,6 +29,13 @@ pub struct RoadmapParams {
     pub prune_dead_ends: bool,
     /// Keep every connected component instead of only the largest.
     pub keep_all_components: bool,
+    /// Longest roadmap edge, metres (0 = no limit; default 60). Merging degree-2 chains can
+    /// leave a whole street, or the whole loop around a merged block, as one edge, and every
+    /// roadmap node is a surveillance target by default; longer edges are cut into the fewest
+    /// even pieces that honour the limit, at merged Voronoi vertices where one is near, else at
+    /// interpolated points (straight-through nodes). 60 m ≈ one city-block face, 6 s at 10 m/s:
+    /// Prague's perimeter loop gets 28 nodes instead of 2.
+    pub max_edge_length_m: f64,
     /// Turn profile (merging of degree-2 vertices, admissible turns in the report): minimum
     /// speed, m/s.
     pub turn_vmin_mps: f64,
@@ -49,6 +56,7 @@ impl Default for RoadmapParams {
             spur_max_length_m: 30.0,
             prune_dead_ends: false,
             keep_all_components: false,
+            max_edge_length_m: 60.0,
             turn_vmin_mps: 5.0,
             turn_vmax_mps: 10.0,
             turn_amax_mps2: 10.0,
@@ -77,6 +85,12 @@ impl RoadmapParams {
         }
         if !(self.spur_max_length_m.is_finite() && self.spur_max_length_m >= 0.0) {
             return Err(("spur_max_length_m", "must be finite and non-negative"));
+        }
+        if !(self.max_edge_length_m.is_finite() && self.max_edge_length_m >= 0.0) {
+            return Err((
+                "max_edge_length_m",
+                "must be finite and non-negative (0 = no limit)",
+            ));
         }
         if !(self.turn_vmin_mps >= 0.0 && self.turn_vmax_mps >= self.turn_vmin_mps) {
             return Err(("turn_vmin_mps", "need 0 <= vmin <= vmax"));

@@ -97,7 +97,7 @@ impl Site {
     }
 
     /// Distance from `p` to the site.
-    fn dist_point(self, sites: &Sites, p: [f64; 2]) -> f64 {
+    pub fn dist_point(self, sites: &Sites, p: [f64; 2]) -> f64 {
         match self {
             Site::Segment(i) => {
                 let [a, b] = sites.seg[i as usize];
