@@ -147,6 +147,14 @@ fn bad_parameters_are_named() {
     };
     let e = roadmap::build(&m, 5.0, &p).unwrap_err();
     assert!(e.to_string().contains("grid_m"), "{e}");
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let p = RoadmapParams {
+            max_edge_length_m: bad,
+            ..RoadmapParams::default()
+        };
+        let e = roadmap::build(&m, 5.0, &p).unwrap_err();
+        assert!(e.to_string().contains("max_edge_length_m"), "{e}");
+    }
     assert!(matches!(
         roadmap::build(&m, f64::NAN, &RoadmapParams::default()),
         Err(RoadmapError::BadEt1(_))

@@ -1,7 +1,7 @@
 //! The roadmap on the real maps: every kept edge lies at least et1 from every original obstacle,
 //! no edge enters a buffered obstacle, and the reported clearances match recomputed ones (checked
 //! independently in `roadmap_check`). Karhula (2171 buildings) runs here too: about 3 s in the
-//! dev profile.
+//! dev profile. The cuts of long edges are checked in `roadmap_check::check_split`.
 
 mod roadmap_check;
 
@@ -28,9 +28,19 @@ fn check_map(name: &str) -> (usize, usize) {
     (b.roadmap.nodes.len(), b.roadmap.edges.len())
 }
 
+/// A meaningful target set: at least `min_nodes` nodes and a cycle (connected, edges ≥ nodes).
+fn assert_targets(name: &str, (nodes, edges): (usize, usize), min_nodes: usize) {
+    assert!(nodes >= min_nodes, "{name}: {nodes} nodes");
+    assert!(
+        edges >= nodes,
+        "{name}: no cycle ({nodes} nodes, {edges} edges)"
+    );
+}
+
 #[test]
 fn prague_bubenec_keeps_et1_from_every_building() {
-    check_map("prague-bubenec.geojson");
+    // The buffers merge into one block: the roadmap is the perimeter loop, cut into targets.
+    assert_targets("prague", check_map("prague-bubenec.geojson"), 20);
 }
 
 #[test]
@@ -38,6 +48,7 @@ fn leeds_campus_geojson_and_pbf_give_the_same_roadmap() {
     let a = check_map("leeds-campus.geojson");
     let b = check_map("leeds-campus.osm.pbf");
     assert_eq!(a, b);
+    assert_targets("leeds", a, 50);
 }
 
 #[test]
@@ -52,13 +63,12 @@ fn kirchberg_repairs_and_refuses_the_bad_features() {
     assert!(has("way/275490779", "refused"), "{:#?}", m.warnings);
     assert!(has("way/275490781", "self-crossing"), "{:#?}", m.warnings);
     assert!(has("way/514007867", "tiny"), "{:#?}", m.warnings);
-    check_map("kirchberg.osm");
+    assert_targets("kirchberg", check_map("kirchberg.osm"), 10);
 }
 
 #[test]
 fn karhula_keeps_et1_from_every_building() {
-    let (nodes, edges) = check_map("karhula.osm.pbf");
-    assert!(nodes > 100 && edges > 100);
+    assert_targets("karhula", check_map("karhula.osm.pbf"), 1000);
 }
 
 #[test]

@@ -10,6 +10,7 @@
 #![allow(dead_code)]
 
 use sortie_planner::map::MapData;
+use sortie_planner::roadmap::{self, admissible_turns};
 use sortie_planner::roadmap::{RoadmapBuild, RoadmapParams};
 use std::collections::HashMap;
 
@@ -133,7 +134,7 @@ pub struct Report {
     pub max_node_clearance_error: f64,
 }
 
-/// Checks every invariant; panics with a message naming the edge or node that breaks one.
+/// Checks every invariant (and, with a length limit, [`check_split`]); panics with a message naming the edge or node that breaks one.
 pub fn check(map: &MapData, b: &RoadmapBuild, et1: f64, params: &RoadmapParams) -> Report {
     let tol_obstacle = 1e-6;
     let tol_clear = params.grid_m + 1e-6;
@@ -268,5 +269,57 @@ pub fn check(map: &MapData, b: &RoadmapBuild, et1: f64, params: &RoadmapParams) 
         );
         rep.max_node_clearance_error = rep.max_node_clearance_error.max((m - nd.clearance).abs());
     }
+    if params.max_edge_length_m > 0.0 {
+        check_split("roadmap", map, et1, params, b);
+    }
     rep
+}
+
+/// The cuts of long edges, against the same roadmap built without a length limit: every edge
+/// within the limit (unless reported unsplit), one node and one edge per cut, same total length,
+/// same turns plus two admissible straight-through turns per cut.
+pub fn check_split(name: &str, m: &MapData, et1: f64, params: &RoadmapParams, b: &RoadmapBuild) {
+    let r = &b.roadmap;
+    let s = &b.stats;
+    // Edges over the limit: only those reported as unsplit (no admissible cut point).
+    let long = r
+        .edges
+        .iter()
+        .filter(|e| e.length > params.max_edge_length_m + 1e-9)
+        .count();
+    assert!(
+        long <= s.long_edges_unsplit,
+        "{name}: {long} edges longer than {} m",
+        params.max_edge_length_m
+    );
+    let unlimited = RoadmapParams {
+        max_edge_length_m: 0.0,
+        ..params.clone()
+    };
+    let u = roadmap::build(m, et1, &unlimited).unwrap().roadmap;
+    assert_eq!(r.nodes.len(), u.nodes.len() + s.split_nodes, "{name}");
+    assert_eq!(r.edges.len(), u.edges.len() + s.split_nodes, "{name}");
+    let total = |r: &roadmap::Roadmap| r.edges.iter().map(|e| e.length).sum::<f64>();
+    assert!(
+        (total(r) - total(&u)).abs() < 1e-6 * total(&u),
+        "{name}: total length {} vs {}",
+        total(r),
+        total(&u)
+    );
+    // The unlimited roadmap's nodes come first, unchanged.
+    assert_eq!(
+        &r.nodes[..u.nodes.len().min(2)],
+        &u.nodes[..u.nodes.len().min(2)]
+    );
+    // Every cut is an admissible straight-through node for the turn profile.
+    let prof = (
+        params.turn_vmin_mps,
+        params.turn_vmax_mps,
+        params.turn_amax_mps2,
+    );
+    let (_, ts) = admissible_turns(r, prof.0, prof.1, prof.2);
+    let (_, tu) = admissible_turns(&u, prof.0, prof.1, prof.2);
+    assert_eq!(ts.turns, tu.turns + 2 * s.split_nodes, "{name}");
+    assert_eq!(ts.admissible, tu.admissible + 2 * s.split_nodes, "{name}");
+    assert_eq!(ts.blocked_nodes, tu.blocked_nodes, "{name}");
 }
