@@ -74,7 +74,7 @@ fn main() {
         params.grid_m
     );
     println!(
-        "{:<24} {:>6} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>7} {:>7} {:>6} {:>9}",
+        "{:<24} {:>6} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>7} {:>7} {:>6} {:>6} {:>9}",
         "map",
         "obst",
         "sites",
@@ -90,6 +90,7 @@ fn main() {
         "cand",
         "edges",
         "nodes",
+        "split",
         "peak MiB"
     );
     for m in maps {
@@ -124,7 +125,7 @@ fn main() {
         let b = last.expect("runs >= 1");
         let st = |k: &str| median(stages.get(k).cloned().unwrap_or_default());
         println!(
-            "{:<24} {:>6} {:>7} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>9.1} {:>9.1} {:>9.1} {:>8} {:>7} {:>7} {:>6} {:>9.1}",
+            "{:<24} {:>6} {:>7} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>9.1} {:>9.1} {:>9.1} {:>8} {:>7} {:>7} {:>6} {:>6} {:>9.1}",
             m,
             md.obstacles.len(),
             b.voronoi_sites,
@@ -140,6 +141,7 @@ fn main() {
             b.stats.candidates,
             b.stats.edges,
             b.stats.nodes,
+            b.stats.split_nodes,
             peak_rss_mib()
         );
     }
@@ -152,6 +154,8 @@ fn main() {
     println!(
         " vd edges = primary finite Voronoi edges, cand = of those in free space and not touching;"
     );
-    println!(" edges/nodes = final roadmap; peak MiB = VmHWM of the process so far)");
+    println!(
+        " edges/nodes = final roadmap, split = nodes cutting edges > max_edge_length_m; peak MiB = VmHWM of the process so far)"
+    );
     println!("load average at the end: {}", load_average());
 }

@@ -157,14 +157,14 @@ pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<MapData, MapError> {
         path: path.to_path_buf(),
         message,
     };
-    let read_text = || {
-        std::fs::read_to_string(path).map_err(|source| MapError::Read {
+    let read_bytes = || {
+        std::fs::read(path).map_err(|source| MapError::Read {
             path: path.to_path_buf(),
             source,
         })
     };
     let (features, warnings) = if name.ends_with(".geojson") || name.ends_with(".json") {
-        geojson::read(&read_text()?).map_err(parse_err)?
+        return parse_geojson_bytes(&read_bytes()?, path, opts);
     } else if name.ends_with(".osm.pbf") || name.ends_with(".pbf") {
         if !path.exists() {
             return Err(MapError::Read {
@@ -174,12 +174,55 @@ pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<MapData, MapError> {
         }
         assemble::buildings(&osm::read_pbf(path).map_err(parse_err)?)
     } else if name.ends_with(".osm") || name.ends_with(".xml") {
-        assemble::buildings(&osm::read_xml(&read_text()?).map_err(parse_err)?)
+        return parse_osm_xml_bytes(&read_bytes()?, path, opts);
     } else {
         return Err(MapError::UnknownFormat {
             path: path.to_path_buf(),
         });
     };
+    from_features(path, features, warnings, opts)
+}
+
+/// The bytes as UTF-8 text, or a parse error naming the first bad byte.
+fn utf8<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, MapError> {
+    std::str::from_utf8(bytes).map_err(|e| MapError::Parse {
+        path: path.to_path_buf(),
+        message: format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.valid_up_to()
+        ),
+    })
+}
+
+/// Parses a GeoJSON map from memory (what [`load_with`] does for `.geojson`/`.json` files);
+/// `path` only names the source in errors and warnings (e.g. `"<fuzz input>"`). Any byte string
+/// gives a map or a [`MapError`], never a panic: this is the fuzzing entry point.
+pub fn parse_geojson_bytes(
+    bytes: &[u8],
+    path: &Path,
+    opts: &LoadOptions,
+) -> Result<MapData, MapError> {
+    let (features, warnings) =
+        geojson::read(utf8(bytes, path)?).map_err(|message| MapError::Parse {
+            path: path.to_path_buf(),
+            message,
+        })?;
+    from_features(path, features, warnings, opts)
+}
+
+/// Parses an OpenStreetMap XML map from memory (what [`load_with`] does for `.osm`/`.xml`
+/// files); `path` only names the source in errors. Like [`parse_geojson_bytes`], a fuzzing
+/// entry point.
+pub fn parse_osm_xml_bytes(
+    bytes: &[u8],
+    path: &Path,
+    opts: &LoadOptions,
+) -> Result<MapData, MapError> {
+    let osm = osm::read_xml(utf8(bytes, path)?).map_err(|message| MapError::Parse {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    let (features, warnings) = assemble::buildings(&osm);
     from_features(path, features, warnings, opts)
 }
 
@@ -380,6 +423,41 @@ impl MapData {
             obstacles,
             area,
             warnings: Vec::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geojson_bytes_parse_like_the_file_and_bad_bytes_are_errors() {
+        let text = r#"{"type":"FeatureCollection","features":[{"type":"Feature","id":"b1",
+          "geometry":{"type":"Polygon","coordinates":[[[14.40,50.10],[14.401,50.10],
+          [14.401,50.101],[14.40,50.10]]]}}]}"#;
+        let src = Path::new("<memory>");
+        let m = parse_geojson_bytes(text.as_bytes(), src, &LoadOptions::default()).unwrap();
+        assert_eq!(m.obstacles.len(), 1);
+        assert_eq!(m.obstacles[0].id, "b1");
+        let file =
+            std::env::temp_dir().join(format!("sortie-bytes-{}.geojson", std::process::id()));
+        std::fs::write(&file, text).unwrap();
+        let f = load(&file).unwrap();
+        std::fs::remove_file(&file).ok();
+        assert_eq!(f.obstacles[0].polygon, m.obstacles[0].polygon);
+        assert_eq!(f.area, m.area);
+        let e = parse_geojson_bytes(b"{\"type\":\xff}", src, &LoadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("UTF-8"), "{e}");
+        for junk in [
+            &b""[..],
+            b"[",
+            b"{}",
+            b"\x00\x01",
+            b"{\"type\":\"FeatureCollection\"}",
+        ] {
+            assert!(parse_geojson_bytes(junk, src, &LoadOptions::default()).is_err());
+            assert!(parse_osm_xml_bytes(junk, src, &LoadOptions::default()).is_err());
         }
     }
 }
