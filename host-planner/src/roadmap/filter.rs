@@ -12,7 +12,7 @@
 //! 5. cut edges longer than `max_edge_length` into even pieces (see [`super::split`]).
 
 use super::graph::{Edge, Node, Roadmap};
-use super::split::{Chain, Cut, split};
+use super::split::{Chain, Cut, split, split_loop};
 use super::voronoi::{EdgeClass, Site, Sites, VoronoiOut};
 use std::collections::BTreeMap;
 
@@ -33,6 +33,10 @@ pub struct FilterStats {
     pub dropped_self_separating: usize,
     /// Degree-2 vertices merged into polylines (their bend fits the turn profile).
     pub merged_vertices: usize,
+    /// Of the merged vertices, those that closed a loop into one edge from a node to itself
+    /// (only with a length limit, for loops longer than twice it; the loop is then cut evenly
+    /// rather than left as one short and one long edge between two nodes).
+    pub loops_closed: usize,
     /// Dead-end edges dropped (spurs shorter than `spur_max_length_m`, or all with
     /// `prune_dead_ends`).
     pub dropped_dead_ends: usize,
@@ -252,7 +256,8 @@ pub fn filter(vd: VoronoiOut, sites: &Sites, opt: FilterOptions) -> (Roadmap, Fi
             .iter()
             .map(|&(k, v)| (k, v, vd.vertex_clearance[v as usize]))
             .collect();
-        let cut = split(
+        let split_fn = if e.v[0] == e.v[1] { split_loop } else { split };
+        let cut = split_fn(
             &Chain {
                 polyline: &e.polyline,
                 seg_sites: &e.seg_sites,
@@ -362,8 +367,15 @@ fn simplify(
             };
             let u = if e1.v[0] == v { e1.v[1] } else { e1.v[0] };
             let w = if e2.v[0] == v { e2.v[1] } else { e2.v[0] };
-            if u == w || u == v || w == v {
-                continue; // would make a self-loop
+            if u == v || w == v {
+                continue; // already a self-loop
+            }
+            // Closing a loop into one edge is only useful when it is then cut into >= 3 pieces.
+            let closes = u == w;
+            if closes
+                && !(opt.max_edge_length > 0.0 && e1.length + e2.length > 2.0 * opt.max_edge_length)
+            {
+                continue;
             }
             let (d1, d2) = (departure(e1, v), departure(e2, v));
             let alpha = (d1[0] * d2[0] + d1[1] * d2[1]).clamp(-1.0, 1.0).acos();
@@ -400,6 +412,7 @@ fn simplify(
                 }
             }
             stats.merged_vertices += 1;
+            stats.loops_closed += closes as usize;
             changed = true;
         }
         // Prune pass: leaves.

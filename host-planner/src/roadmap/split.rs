@@ -283,6 +283,69 @@ pub fn split(chain: &Chain, sites: &Sites, max_len: f64, profile: (f64, f64, f64
     }
 }
 
+/// Splits a closed chain (an edge from a node to itself) into at least three pieces: as
+/// [`split`], and when that gives fewer than two cuts (no admissible cut point), cut at the merged
+/// Voronoi vertex nearest the middle (admissible: the merge checked its bend) and split each half.
+pub fn split_loop(chain: &Chain, sites: &Sites, max_len: f64, profile: (f64, f64, f64)) -> Split {
+    let out = split(chain, sites, max_len, profile);
+    if out.cuts.len() >= 2 || chain.joints.is_empty() {
+        return out;
+    }
+    let p = chain.polyline;
+    let mut cum = vec![0.0; p.len()];
+    for i in 1..p.len() {
+        cum[i] = cum[i - 1] + dist(p[i - 1], p[i]);
+    }
+    let half = 0.5 * cum[p.len() - 1];
+    let &(k, id, clearance) = chain
+        .joints
+        .iter()
+        .min_by(|a, b| (cum[a.0] - half).abs().total_cmp(&(cum[b.0] - half).abs()))
+        .expect("non-empty");
+    let second: Vec<(usize, u32, f64)> = chain
+        .joints
+        .iter()
+        .filter(|j| j.0 > k)
+        .map(|&(i, v, c)| (i - k, v, c))
+        .collect();
+    let first_joints: Vec<(usize, u32, f64)> =
+        chain.joints.iter().copied().filter(|j| j.0 < k).collect();
+    let a = split(
+        &Chain {
+            polyline: &p[..=k],
+            seg_sites: &chain.seg_sites[..k],
+            joints: &first_joints,
+        },
+        sites,
+        max_len,
+        profile,
+    );
+    let b = split(
+        &Chain {
+            polyline: &p[k..],
+            seg_sites: &chain.seg_sites[k..],
+            joints: &second,
+        },
+        sites,
+        max_len,
+        profile,
+    );
+    let mut cuts = a.cuts;
+    cuts.push(Cut::Vertex {
+        id,
+        pos: p[k],
+        clearance,
+    });
+    cuts.extend(b.cuts);
+    let mut pieces = a.pieces;
+    pieces.extend(b.pieces);
+    Split {
+        pieces,
+        cuts,
+        unsplit: a.unsplit || b.unsplit,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -410,6 +473,37 @@ mod tests {
         }
         let sum: f64 = out.pieces.iter().map(|q| q.length).sum();
         assert!((sum - total).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_loop_without_admissible_cut_points_is_cut_at_its_middle_joint() {
+        let sites = corridor();
+        // There and back along y = 7 (clearance 3 < et2(π) = 3.75): no interpolated cut.
+        let poly = [
+            [0.0, 7.0],
+            [100.0, 7.0],
+            [200.0, 7.0],
+            [100.0, 7.0],
+            [0.0, 7.0],
+        ];
+        let ss = [[Site::Segment(0), Site::Segment(1)]; 4];
+        let joints = [(1usize, 4u32, 3.0), (2, 5, 3.0)];
+        let chain = Chain {
+            polyline: &poly,
+            seg_sites: &ss,
+            joints: &joints,
+        };
+        let out = split_loop(&chain, &sites, 60.0, (5.0, 10.0, 10.0));
+        assert!(out.unsplit);
+        assert_eq!(out.cuts.len(), 1, "{:?}", out.cuts);
+        assert!(matches!(out.cuts[0], Cut::Vertex { id: 5, .. }));
+        assert_eq!(out.pieces.len(), 2);
+        assert_eq!(out.pieces[0].polyline, poly[..=2].to_vec());
+        assert_eq!(out.pieces[1].polyline, poly[2..].to_vec());
+        // A hover profile cuts it evenly into 7 pieces.
+        let out = split_loop(&chain, &sites, 60.0, (0.0, 10.0, 10.0));
+        assert_eq!(out.pieces.len(), 7);
+        assert!(!out.unsplit);
     }
 
     #[test]

@@ -297,19 +297,20 @@ pub fn check_split(name: &str, m: &MapData, et1: f64, params: &RoadmapParams, b:
         ..params.clone()
     };
     let u = roadmap::build(m, et1, &unlimited).unwrap().roadmap;
-    assert_eq!(r.nodes.len(), u.nodes.len() + s.split_nodes, "{name}");
-    assert_eq!(r.edges.len(), u.edges.len() + s.split_nodes, "{name}");
+    // A closed loop loses its second node (the merged vertex) before being cut.
+    let lc = s.loops_closed;
+    assert_eq!(r.nodes.len() + lc, u.nodes.len() + s.split_nodes, "{name}");
+    assert_eq!(r.edges.len() + lc, u.edges.len() + s.split_nodes, "{name}");
+    assert!(
+        r.edges.iter().all(|e| e.a != e.b),
+        "{name}: a self-loop edge"
+    );
     let total = |r: &roadmap::Roadmap| r.edges.iter().map(|e| e.length).sum::<f64>();
     assert!(
         (total(r) - total(&u)).abs() < 1e-6 * total(&u),
         "{name}: total length {} vs {}",
         total(r),
         total(&u)
-    );
-    // The unlimited roadmap's nodes come first, unchanged.
-    assert_eq!(
-        &r.nodes[..u.nodes.len().min(2)],
-        &u.nodes[..u.nodes.len().min(2)]
     );
     // Every cut is an admissible straight-through node for the turn profile.
     let prof = (
@@ -319,7 +320,12 @@ pub fn check_split(name: &str, m: &MapData, et1: f64, params: &RoadmapParams, b:
     );
     let (_, ts) = admissible_turns(r, prof.0, prof.1, prof.2);
     let (_, tu) = admissible_turns(&u, prof.0, prof.1, prof.2);
-    assert_eq!(ts.turns, tu.turns + 2 * s.split_nodes, "{name}");
-    assert_eq!(ts.admissible, tu.admissible + 2 * s.split_nodes, "{name}");
+    // (the vertex removed by closing a loop had two admissible turns: the merge checked them)
+    assert_eq!(ts.turns + 2 * lc, tu.turns + 2 * s.split_nodes, "{name}");
+    assert_eq!(
+        ts.admissible + 2 * lc,
+        tu.admissible + 2 * s.split_nodes,
+        "{name}"
+    );
     assert_eq!(ts.blocked_nodes, tu.blocked_nodes, "{name}");
 }
