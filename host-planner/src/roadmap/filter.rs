@@ -8,10 +8,12 @@
 //! 3. merge chains of degree-2 vertices into polyline edges (where the bend is flyable) and drop
 //!    dead-end edges shorter than `spur_max_length` (spurs toward concave corners and their
 //!    stumps), repeatedly; optionally every dead end;
-//! 4. split into connected components, keep the largest (or all).
+//! 4. split into connected components, keep the largest (or all);
+//! 5. cut edges longer than `max_edge_length` into even pieces (see [`super::split`]).
 
 use super::graph::{Edge, Node, Roadmap};
-use super::voronoi::{EdgeClass, Sites, VoronoiOut};
+use super::split::{Chain, Cut, split, split_loop};
+use super::voronoi::{EdgeClass, Site, Sites, VoronoiOut};
 use std::collections::BTreeMap;
 
 /// Counts of what each filter kept or dropped.
@@ -31,15 +33,28 @@ pub struct FilterStats {
     pub dropped_self_separating: usize,
     /// Degree-2 vertices merged into polylines (their bend fits the turn profile).
     pub merged_vertices: usize,
+    /// Of the merged vertices, those that closed a loop into one edge from a node to itself
+    /// (only with a length limit, for loops longer than twice it; the loop is then cut evenly
+    /// rather than left as one short and one long edge between two nodes).
+    pub loops_closed: usize,
     /// Dead-end edges dropped (spurs shorter than `spur_max_length_m`, or all with
     /// `prune_dead_ends`).
     pub dropped_dead_ends: usize,
     /// Connected components after the filters above.
     pub components: usize,
-    /// Edges per component, largest first.
+    /// Edges per component, largest first (before long edges are cut: each cut adds one).
     pub component_edges: Vec<usize>,
     /// Edges in components that were not kept.
     pub dropped_small_components: usize,
+    /// Nodes added by cutting edges longer than `max_edge_length_m` (both kinds below).
+    pub split_nodes: usize,
+    /// Of those, at merged Voronoi vertices.
+    pub split_at_voronoi_vertices: usize,
+    /// Of those, at interpolated points of the polyline.
+    pub split_at_interpolated_points: usize,
+    /// Edges still longer than `max_edge_length_m` (no point of them admits a straight-through
+    /// node for the turn profile).
+    pub long_edges_unsplit: usize,
     /// Nodes in the final roadmap.
     pub nodes: usize,
     /// Edges in the final roadmap.
@@ -83,6 +98,8 @@ pub struct FilterOptions {
     pub turn_profile: (f64, f64, f64),
     /// Keep every component.
     pub keep_all_components: bool,
+    /// Longest edge; longer ones are cut (0 = no limit), metres.
+    pub max_edge_length: f64,
 }
 
 /// Filters the diagram into a roadmap.
@@ -168,6 +185,8 @@ pub fn filter(vd: VoronoiOut, sites: &Sites, opt: FilterOptions) -> (Roadmap, Fi
         .map(|(e, &a)| {
             a.then(|| WorkEdge {
                 v: e.v,
+                seg_sites: vec![e.sites; e.polyline.len() - 1],
+                joints: Vec::new(),
                 length: e
                     .polyline
                     .windows(2)
@@ -222,14 +241,61 @@ pub fn filter(vd: VoronoiOut, sites: &Sites, opt: FilterOptions) -> (Roadmap, Fi
             }
             ends[k] = node_id[v as usize];
         }
-        edges.push(Edge {
-            a: ends[0],
-            b: ends[1],
-            polyline: e.polyline,
-            length: e.length,
-            clearance: e.clearance,
-        });
+        if opt.max_edge_length <= 0.0 || e.length <= opt.max_edge_length {
+            edges.push(Edge {
+                a: ends[0],
+                b: ends[1],
+                polyline: e.polyline,
+                length: e.length,
+                clearance: e.clearance,
+            });
+            continue;
+        }
+        let joints: Vec<(usize, u32, f64)> = e
+            .joints
+            .iter()
+            .map(|&(k, v)| (k, v, vd.vertex_clearance[v as usize]))
+            .collect();
+        let split_fn = if e.v[0] == e.v[1] { split_loop } else { split };
+        let cut = split_fn(
+            &Chain {
+                polyline: &e.polyline,
+                seg_sites: &e.seg_sites,
+                joints: &joints,
+            },
+            sites,
+            opt.max_edge_length,
+            opt.turn_profile,
+        );
+        stats.long_edges_unsplit += cut.unsplit as usize;
+        // Node ids of the cuts, in order along the edge.
+        let mut chain_nodes = vec![ends[0]];
+        for c in &cut.cuts {
+            let id = nodes.len() as u32;
+            if let Cut::Vertex { id: v, .. } = *c {
+                node_id[v as usize] = id;
+                stats.split_at_voronoi_vertices += 1;
+            } else {
+                stats.split_at_interpolated_points += 1;
+            }
+            nodes.push(Node {
+                pos: c.pos(),
+                clearance: c.clearance(),
+            });
+            chain_nodes.push(id);
+        }
+        chain_nodes.push(ends[1]);
+        for (k, piece) in cut.pieces.into_iter().enumerate() {
+            edges.push(Edge {
+                a: chain_nodes[k],
+                b: chain_nodes[k + 1],
+                polyline: piece.polyline,
+                length: piece.length,
+                clearance: piece.clearance,
+            });
+        }
     }
+    stats.split_nodes = stats.split_at_voronoi_vertices + stats.split_at_interpolated_points;
     stats.nodes = nodes.len();
     stats.edges = edges.len();
     (Roadmap::new(nodes, edges), stats)
@@ -238,6 +304,10 @@ pub fn filter(vd: VoronoiOut, sites: &Sites, opt: FilterOptions) -> (Roadmap, Fi
 /// An edge during simplification.
 struct WorkEdge {
     v: [u32; 2],
+    /// The two Voronoi sites of each polyline segment.
+    seg_sites: Vec<[Site; 2]>,
+    /// Merged Voronoi vertices inside the polyline: `(polyline index, vertex id)`, increasing.
+    joints: Vec<(usize, u32)>,
     polyline: Vec<[f64; 2]>,
     length: f64,
     clearance: f64,
@@ -253,6 +323,17 @@ fn departure(e: &WorkEdge, v: u32) -> [f64; 2] {
     let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
     let n = dx.hypot(dy).max(1e-300);
     [dx / n, dy / n]
+}
+
+/// Reverses a chain's polyline with its per-segment sites and joint indices.
+fn reverse_chain(poly: &mut [[f64; 2]], seg_sites: &mut [[Site; 2]], joints: &mut [(usize, u32)]) {
+    let last = poly.len() - 1;
+    poly.reverse();
+    seg_sites.reverse();
+    joints.reverse();
+    for j in joints.iter_mut() {
+        j.0 = last - j.0;
+    }
 }
 
 /// Merges degree-2 chains and prunes spurs until nothing changes.
@@ -286,8 +367,15 @@ fn simplify(
             };
             let u = if e1.v[0] == v { e1.v[1] } else { e1.v[0] };
             let w = if e2.v[0] == v { e2.v[1] } else { e2.v[0] };
-            if u == w || u == v || w == v {
-                continue; // would make a self-loop
+            if u == v || w == v {
+                continue; // already a self-loop
+            }
+            // Closing a loop into one edge is only useful when it is then cut into >= 3 pieces.
+            let closes = u == w;
+            if closes
+                && !(opt.max_edge_length > 0.0 && e1.length + e2.length > 2.0 * opt.max_edge_length)
+            {
+                continue;
             }
             let (d1, d2) = (departure(e1, v), departure(e2, v));
             let alpha = (d1[0] * d2[0] + d1[1] * d2[1]).clamp(-1.0, 1.0).acos();
@@ -296,17 +384,23 @@ fn simplify(
             }
             let e1 = work[i1].take().expect("checked");
             let e2 = work[i2].take().expect("checked");
-            let mut poly = e1.polyline;
+            let (mut poly, mut sites1, mut joints) = (e1.polyline, e1.seg_sites, e1.joints);
             if e1.v[1] != v {
-                poly.reverse();
+                reverse_chain(&mut poly, &mut sites1, &mut joints);
             }
-            let mut tail = e2.polyline;
+            let (mut tail, mut sites2, mut joints2) = (e2.polyline, e2.seg_sites, e2.joints);
             if e2.v[0] != v {
-                tail.reverse();
+                reverse_chain(&mut tail, &mut sites2, &mut joints2);
             }
+            let base = poly.len() - 1;
+            joints.push((base, v));
+            joints.extend(joints2.into_iter().map(|(k, x)| (k + base, x)));
             poly.extend_from_slice(&tail[1..]);
+            sites1.extend(sites2);
             work[i1] = Some(WorkEdge {
                 v: [u, w],
+                seg_sites: sites1,
+                joints,
                 polyline: poly,
                 length: e1.length + e2.length,
                 clearance: e1.clearance.min(e2.clearance),
@@ -318,6 +412,7 @@ fn simplify(
                 }
             }
             stats.merged_vertices += 1;
+            stats.loops_closed += closes as usize;
             changed = true;
         }
         // Prune pass: leaves.
