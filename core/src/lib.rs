@@ -17,10 +17,15 @@ mod fmt;
 
 pub mod autopilot;
 pub mod config;
+pub mod events;
 pub mod geometry;
+pub mod margin;
 pub mod mavlink;
 pub mod mission;
 pub mod reference;
+pub mod replan;
+pub mod route;
+pub mod separation;
 pub mod tracker;
 pub mod vec3;
 
