@@ -23,11 +23,16 @@ fn main() {
             println!("cargo:rerun-if-changed={}", path.display());
             match fs::read(&path) {
                 Ok(bytes) => bytes,
-                Err(e) => panic!("SORTIE_BLOB={}: cannot read the mission blob: {e}", path.display()),
+                Err(e) => panic!(
+                    "SORTIE_BLOB={}: cannot read the mission blob: {e}",
+                    path.display()
+                ),
             }
         }
         None => {
-            println!("cargo:warning=SORTIE_BLOB not set: building with an empty mission blob (rejected at pre-flight)");
+            println!(
+                "cargo:warning=SORTIE_BLOB not set: building with an empty mission blob (rejected at pre-flight)"
+            );
             Vec::new()
         }
     };

@@ -11,6 +11,7 @@
 //! Everything random comes from one seed per run ([`seed`]): same inputs and seed, same metrics.
 #![warn(missing_docs)]
 
+pub mod fil;
 pub mod fleet;
 pub mod gps;
 pub mod grid;
