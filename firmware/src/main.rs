@@ -16,6 +16,7 @@ mod link;
 mod logger;
 mod stack;
 mod status;
+mod storage;
 mod text;
 mod uart;
 
@@ -62,8 +63,8 @@ fn main() -> ! {
     let blob = blob::bytes();
     defmt::info!("sortie firmware: blob of {=usize} bytes", blob.len());
 
-    let Some(autopilot) = cortex_m::singleton!(: Autopilot = Autopilot::from_blob(blob)) else {
-        // `main` runs once, so the singleton is always free; fail loudly if not.
+    let Some(autopilot) = storage::autopilot(blob) else {
+        // `main` runs once, so the storage is always free; fail loudly if not.
         stderr_line(b"SORTIE error autopilot storage already taken\n");
         exit(false)
     };

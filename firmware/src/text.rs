@@ -89,24 +89,22 @@ impl<const N: usize> Line<N> {
             return self.str(if v > 0.0 { "inf" } else { "-inf" });
         }
         let decimals = decimals.min(6);
-        let scale = 10u64.pow(decimals);
+        let scale = 10u64.pow(decimals); // 1 ..= 10^6, never zero
         let scaled = libm_round(f64::from(v).abs() * scale as f64);
         // Values beyond u64 are far outside anything a vehicle reports; saturate.
-        let scaled = if scaled >= 1.8e19 {
-            u64::MAX
-        } else {
-            scaled as u64
-        };
+        let scaled = if scaled >= 1.8e19 { u64::MAX } else { scaled as u64 };
         if v < 0.0 && scaled != 0 {
             self.byte(b'-');
         }
-        self.u64(scaled / scale);
+        // `checked_*` instead of `/` and `%`: the divisor is never zero, and this way no
+        // division-by-zero panic path is compiled in.
+        self.u64(scaled.checked_div(scale).unwrap_or(0));
         if decimals > 0 {
             self.byte(b'.');
-            let frac = scaled % scale;
+            let frac = scaled.checked_rem(scale).unwrap_or(0);
             let mut div = scale / 10;
-            while div > 0 {
-                self.byte(b'0' + ((frac / div) % 10) as u8);
+            while let Some(d) = frac.checked_div(div) {
+                self.byte(b'0' + (d % 10) as u8);
                 div /= 10;
             }
         }

@@ -3,20 +3,28 @@
 //! Tasks:
 //! * `ci` — fmt check, clippy `-D warnings`, every test, the core for thumbv7em, the firmware.
 //! * `bench <name>` — run a benchmark that prints a table (`cargo xtask bench list` lists them).
+//! * `firmware-test [--blob FILE] [--seed N] [--timeout SECS]` — the firmware in the loop (QEMU).
+//! * `panic-check [ELF]`, `size-check [ELF]` — the firmware ELF checks alone.
 
 use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
 mod ci;
+mod firmware;
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("ci") => ci::run(),
         Some("bench") => bench(&args[1..]),
+        Some("firmware-test") => firmware::test(&args[1..]),
+        Some("panic-check") => firmware::panic_check_task(&firmware::elf_task(&args[1..])?),
+        Some("size-check") => firmware::size_check(&firmware::elf_task(&args[1..])?, None).map(|_| ()),
         _ => {
-            eprintln!("usage: cargo xtask <ci | bench NAME [ARGS...]>");
+            eprintln!(
+                "usage: cargo xtask <ci | bench NAME [ARGS...] | firmware-test [--blob FILE] | panic-check [ELF] | size-check [ELF]>"
+            );
             bail!("unknown or missing task")
         }
     }

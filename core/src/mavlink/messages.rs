@@ -340,9 +340,8 @@ impl StatusText {
             cut -= 1;
         }
         let mut bytes = [0u8; STATUSTEXT_LEN];
-        let src = text.as_bytes().get(..cut).unwrap_or_default();
-        if let Some(dst) = bytes.get_mut(..cut) {
-            dst.copy_from_slice(src);
+        for (dst, &src) in bytes.iter_mut().zip(text.as_bytes().iter().take(cut)) {
+            *dst = src;
         }
         Self {
             severity,

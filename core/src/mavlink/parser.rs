@@ -213,9 +213,18 @@ impl Parser {
     }
 
     fn discard(&mut self, n: usize) {
-        let n = n.min(self.len);
-        self.buf.copy_within(n..self.len, 0);
-        self.len -= n;
+        let len = self.len.min(MAX_FRAME_LEN);
+        let n = n.min(len);
+        // Shift the kept bytes to the front (an element-wise loop with `get`: unlike
+        // `copy_within` it has no bounds-check panic path).
+        for i in 0..len - n {
+            if let Some(&b) = self.buf.get(i + n) {
+                if let Some(slot) = self.buf.get_mut(i) {
+                    *slot = b;
+                }
+            }
+        }
+        self.len = len - n;
     }
 }
 
