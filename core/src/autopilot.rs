@@ -206,12 +206,29 @@ impl Autopilot {
     /// An autopilot for an already decoded and validated mission, in [`FlightState::PreFlight`].
     /// A mission whose launch direction is [`LaunchDirection::Reversed`] is reversed here.
     pub fn new(mission: Mission) -> Self {
-        let mut a = Self {
-            tracker: Tracker::new(&mission.profile, true),
-            mission,
+        let mut a = Self::empty();
+        a.tracker = Tracker::new(&mission.profile, true);
+        a.mission = mission;
+        a.reset();
+        a
+    }
+
+    /// An autopilot with no mission (all zero, `const`: a firmware can keep it in a `static`
+    /// in `.bss` and call [`Self::reload`] with the flash blob, so the ~160 KiB of core state is
+    /// never built on the stack). Until a blob is loaded it stays in `PreFlight` with an empty
+    /// route and commands zero velocity.
+    pub const fn empty() -> Self {
+        Self {
+            mission: Mission::empty(),
             state: FlightState::PreFlight,
             reject: None,
             reference: Reference::new(),
+            tracker: Tracker {
+                kp: 0.0,
+                kd: 0.0,
+                feed_forward: false,
+                limit: 0.0,
+            },
             margin: MarginMonitor::new(),
             planner: RoutePlanner::new(),
             events: EventLog::new(),
@@ -219,25 +236,23 @@ impl Autopilot {
             hold: None,
             fallback: None,
             clear_since: None,
-            z_cmd: f32::NAN,
+            z_cmd: 0.0,
             breach_handled: false,
             link_lost: false,
             last_fix: None,
             started_at: None,
             est: ([0.0; 3], [0.0; 3]),
             u_last: [0.0; 3],
-            last_t: f32::NEG_INFINITY,
+            last_t: 0.0,
             lost: 0,
-        };
-        a.reset();
-        a
+        }
     }
 
     /// Pre-flight check of the blob: decode and validate it. A rejected blob gives an autopilot
     /// in [`FlightState::Rejected`] that commands zero velocity and reports why
     /// ([`Self::rejection`]).
     pub fn from_blob(blob: &[u8]) -> Self {
-        let mut a = Self::new(Mission::default());
+        let mut a = Self::empty();
         a.reload(blob);
         a
     }
@@ -591,14 +606,12 @@ impl Autopilot {
                 .push(t, EventKind::ContingencyMissing { lost: k });
             return false;
         }
-        // Keep what the fallback needs before the route buffer is overwritten.
-        let phase = self.reference_point(t).phase;
-        let leg = self.leg_index(phase);
-        let (_, hw) = self.leg_geometry(usize::from(leg), pos);
-        let speed = replan::cruise_speed(&self.mission);
+        // Keep what the transit needs before the route buffer is overwritten.
+        let dep = self.departure(t, pos);
         let loaded = mission::contingency_at(input.blob, &index, k, &mut self.mission.route);
         let ok = matches!(loaded, Ok(true))
-            && replan::retime_contingency(&mut self.mission.route, pos, t, speed, hw).is_ok();
+            && replan::rotate_to_nearest(&mut self.mission.route, &dep.ahead.pos).is_ok()
+            && replan::prefix_transit(&mut self.mission, &mut self.planner, &dep, t).is_ok();
         if !ok {
             // The route buffer may be partly overwritten: the only safe route left is home.
             self.events
@@ -622,6 +635,43 @@ impl Autopilot {
             self.set_state(t, FlightState::Follow);
         }
         true
+    }
+
+    /// Where the vehicle leaves its route now (for a transit or the return).
+    fn departure(&mut self, t: f32, pos: &[f32; 3]) -> replan::Departure {
+        let phase = self.reference_point(t).phase;
+        let leg = usize::from(self.leg_index(phase));
+        let route = &self.mission.route;
+        let (ahead, half_width, heading) = match (route.get(leg), route.get(leg + 1)) {
+            (Some(a), Some(b)) => (*b, a.half_width, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]),
+            (Some(a), None) => (*a, a.half_width, [0.0; 2]),
+            _ => (
+                Waypoint {
+                    pos: *pos,
+                    t,
+                    speed: 0.0,
+                    half_width: self.mission.budget.et1,
+                },
+                self.mission.budget.et1,
+                [0.0; 2],
+            ),
+        };
+        let z = if self.z_cmd.is_finite() {
+            self.z_cmd
+        } else {
+            pos[2]
+        };
+        replan::Departure {
+            pos: *pos,
+            ahead,
+            heading,
+            half_width,
+            z: vec3::clampf(
+                z,
+                self.mission.profile.alt_min,
+                self.mission.profile.alt_max,
+            ),
+        }
     }
 
     /// Carries out a failsafe action.
@@ -676,7 +726,11 @@ impl Autopilot {
         } else {
             pos[2]
         };
-        let z = z.clamp(self.mission.profile.alt_min, self.mission.profile.alt_max);
+        let z = vec3::clampf(
+            z,
+            self.mission.profile.alt_min,
+            self.mission.profile.alt_max,
+        );
         // Work on a copy of the route header so a failure can fall back to holding.
         let saved_first = self.mission.route.first().copied();
         match replan::return_to_base(
@@ -797,7 +851,7 @@ impl Autopilot {
             // On the route's own altitude profile: pass it through with its velocity.
             self.z_cmd = target;
         } else {
-            self.z_cmd += dz.clamp(-dz_max, dz_max);
+            self.z_cmd += vec3::clampf(dz, -dz_max, dz_max);
             r.vel[2] = (self.z_cmd - before) / self.mission.profile.period;
         }
         if (self.z_cmd - target).abs() < 1e-3 && (before - target).abs() >= 1e-3 {
