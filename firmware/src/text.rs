@@ -92,7 +92,11 @@ impl<const N: usize> Line<N> {
         let scale = 10u64.pow(decimals); // 1 ..= 10^6, never zero
         let scaled = libm_round(f64::from(v).abs() * scale as f64);
         // Values beyond u64 are far outside anything a vehicle reports; saturate.
-        let scaled = if scaled >= 1.8e19 { u64::MAX } else { scaled as u64 };
+        let scaled = if scaled >= 1.8e19 {
+            u64::MAX
+        } else {
+            scaled as u64
+        };
         if v < 0.0 && scaled != 0 {
             self.byte(b'-');
         }

@@ -134,10 +134,8 @@ pub fn panic_check(elf: &Path) -> Result<PanicReport> {
     if let Some(text) = file.section_by_name(".text") {
         let base = text.address();
         let bytes = text.data()?;
-        let targets: Vec<(u64, &str)> = entry_points
-            .iter()
-            .map(|(n, a)| (*a, n.as_str()))
-            .collect();
+        let targets: Vec<(u64, &str)> =
+            entry_points.iter().map(|(n, a)| (*a, n.as_str())).collect();
         let mut i = 0;
         while i + 4 <= bytes.len() {
             let hw1 = u32::from(u16::from_le_bytes([bytes[i], bytes[i + 1]]));
@@ -149,7 +147,11 @@ pub fn panic_check(elf: &Path) -> Result<PanicReport> {
                 let j2 = (hw2 >> 11) & 1;
                 let i1 = !(j1 ^ s) & 1;
                 let i2 = !(j2 ^ s) & 1;
-                let imm = (s << 24) | (i1 << 23) | (i2 << 22) | ((hw1 & 0x3FF) << 12) | ((hw2 & 0x7FF) << 1);
+                let imm = (s << 24)
+                    | (i1 << 23)
+                    | (i2 << 22)
+                    | ((hw1 & 0x3FF) << 12)
+                    | ((hw2 & 0x7FF) << 1);
                 let offset = ((imm << 7) as i32) >> 7; // sign-extend 25 bits
                 let site = base + i as u64;
                 let target = (site as i64 + 4 + i64::from(offset)) as u64;
@@ -228,7 +230,10 @@ pub fn panic_check_task(elf: &Path) -> Result<()> {
             r.call_sites.len()
         );
     }
-    eprintln!("  no panic entry point ({} names checked) and no call site", PANIC_ENTRY_POINTS.len());
+    eprintln!(
+        "  no panic entry point ({} names checked) and no call site",
+        PANIC_ENTRY_POINTS.len()
+    );
     Ok(())
 }
 
@@ -327,10 +332,7 @@ pub fn size_check(elf: &Path, stack: Option<u64>) -> Result<Sizes> {
         ),
         None => eprintln!(
             "  RAM: .data {} + .bss {} = {} B static of {} B (stack measured by firmware-test)",
-            s.data,
-            s.bss,
-            ram,
-            RAM_BUDGET
+            s.data, s.bss, ram, RAM_BUDGET
         ),
     }
     if s.flash() > FLASH_BUDGET || s.flash_at_capacity() > FLASH_BUDGET {
@@ -435,7 +437,7 @@ impl Qemu {
             .args(["-monitor", "none"])
             .args(["-semihosting-config", "enable=on,target=native"])
             // One virtual nanosecond per instruction: SysTick then counts instructions.
-            .args(["-icount", "shift=0"])
+            .args(["-icount", "shift=0,align=off,sleep=off"])
             .arg("-serial")
             .arg(format!("tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on"))
             .arg("-kernel")
@@ -456,8 +458,18 @@ impl Qemu {
                 })
             })
         };
-        let stdout = drain(child.stdout.take().map(|s| Box::new(s) as Box<dyn Read + Send>));
-        let stderr = drain(child.stderr.take().map(|s| Box::new(s) as Box<dyn Read + Send>));
+        let stdout = drain(
+            child
+                .stdout
+                .take()
+                .map(|s| Box::new(s) as Box<dyn Read + Send>),
+        );
+        let stderr = drain(
+            child
+                .stderr
+                .take()
+                .map(|s| Box::new(s) as Box<dyn Read + Send>),
+        );
         Ok(Self {
             child,
             stdout,
@@ -481,8 +493,16 @@ impl Qemu {
             let _ = self.child.kill();
             let _ = self.child.wait();
         }
-        let out = self.stdout.take().and_then(|h| h.join().ok()).unwrap_or_default();
-        let err = self.stderr.take().and_then(|h| h.join().ok()).unwrap_or_default();
+        let out = self
+            .stdout
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default();
+        let err = self
+            .stderr
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default();
         (status, out, err)
     }
 }
@@ -520,11 +540,18 @@ fn mission_and_world(o: &TestOptions) -> Result<(PathBuf, Vec<u8>, Mission, Worl
         Some(path) => {
             let bytes =
                 std::fs::read(path).with_context(|| format!("reading blob {}", path.display()))?;
-            let m = mission::decode(&bytes)
-                .map_err(|e| anyhow::anyhow!("blob {}: rejected by the core: {e}", path.display()))?;
+            let m = mission::decode(&bytes).map_err(|e| {
+                anyhow::anyhow!("blob {}: rejected by the core: {e}", path.display())
+            })?;
             // A planned blob carries the roadmap but not the buildings: without a world the
             // clearance figure is the world's cap (reported as such).
-            Ok((path.clone(), bytes, m, World::empty(), format!("blob {}", path.display())))
+            Ok((
+                path.clone(),
+                bytes,
+                m,
+                World::empty(),
+                format!("blob {}", path.display()),
+            ))
         }
         None => {
             let (m, world) = fil::demo();
@@ -533,7 +560,13 @@ fn mission_and_world(o: &TestOptions) -> Result<(PathBuf, Vec<u8>, Mission, Worl
             buf.truncate(n);
             let path = out_dir()?.join("demo.blob");
             std::fs::write(&path, &buf).with_context(|| format!("writing {}", path.display()))?;
-            Ok((path, buf, m, world, "demo mission (sortie_sim::fil::demo)".into()))
+            Ok((
+                path,
+                buf,
+                m,
+                world,
+                "demo mission (sortie_sim::fil::demo)".into(),
+            ))
         }
     }
 }
@@ -573,7 +606,8 @@ pub fn test(args: &[String]) -> Result<()> {
     std::fs::write(dir.join("defmt.bin"), &defmt_bytes)?;
     std::fs::write(dir.join("qemu-stderr.txt"), &stderr)?;
     let stderr = String::from_utf8_lossy(&stderr);
-    let flown = flown.with_context(|| format!("flight in the loop failed; QEMU said:\n{stderr}"))?;
+    let flown =
+        flown.with_context(|| format!("flight in the loop failed; QEMU said:\n{stderr}"))?;
     let report = Report::parse(&stderr);
 
     let local = fil::fly(
@@ -591,7 +625,14 @@ pub fn test(args: &[String]) -> Result<()> {
     for l in &report.lines {
         eprintln!("  firmware: {l}");
     }
-    print_verdict(&flown, &local, &diff, &round_trips, &report, f64::from(m.profile.period));
+    print_verdict(
+        &flown,
+        &local,
+        &diff,
+        &round_trips,
+        &report,
+        f64::from(m.profile.period),
+    );
     let mut failures = Vec::new();
     if let Err(e) = size_check(&elf, stack) {
         failures.push(format!("size check: {e}"));
@@ -600,13 +641,18 @@ pub fn test(args: &[String]) -> Result<()> {
         failures.push(format!("panic check: {e}"));
     }
     if status != Some(flown.completed()) {
-        failures.push(format!("QEMU exit status {status:?} does not match the flight's end"));
+        failures.push(format!(
+            "QEMU exit status {status:?} does not match the flight's end"
+        ));
     }
     if !flown.completed() {
         failures.push(format!("route not completed: {:?}", flown.final_state));
     }
     if flown.touched() {
-        failures.push(format!("touched a true obstacle (clearance {:.2} m)", flown.min_clearance));
+        failures.push(format!(
+            "touched a true obstacle (clearance {:.2} m)",
+            flown.min_clearance
+        ));
     }
     if !diff.within(TRACK_TOLERANCE_M) {
         failures.push(format!(
@@ -622,7 +668,11 @@ pub fn test(args: &[String]) -> Result<()> {
         failures.push("the firmware reported no alarm counters".into());
     }
     // One status line per logged event, plus the firmware's `END` line.
-    let events_fw = flown.texts.iter().filter(|(_, t)| !t.starts_with("END ")).count();
+    let events_fw = flown
+        .texts
+        .iter()
+        .filter(|(_, t)| !t.starts_with("END "))
+        .count();
     if events_fw != local.texts.len() {
         failures.push(format!(
             "{events_fw} events in the loop, {} in the pure-host simulation",

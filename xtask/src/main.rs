@@ -20,7 +20,9 @@ fn main() -> Result<()> {
         Some("bench") => bench(&args[1..]),
         Some("firmware-test") => firmware::test(&args[1..]),
         Some("panic-check") => firmware::panic_check_task(&firmware::elf_task(&args[1..])?),
-        Some("size-check") => firmware::size_check(&firmware::elf_task(&args[1..])?, None).map(|_| ()),
+        Some("size-check") => {
+            firmware::size_check(&firmware::elf_task(&args[1..])?, None).map(|_| ())
+        }
         _ => {
             eprintln!(
                 "usage: cargo xtask <ci | bench NAME [ARGS...] | firmware-test [--blob FILE] | panic-check [ELF] | size-check [ELF]>"
