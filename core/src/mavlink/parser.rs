@@ -218,10 +218,10 @@ impl Parser {
         // Shift the kept bytes to the front (an element-wise loop with `get`: unlike
         // `copy_within` it has no bounds-check panic path).
         for i in 0..len - n {
-            if let Some(&b) = self.buf.get(i + n) {
-                if let Some(slot) = self.buf.get_mut(i) {
-                    *slot = b;
-                }
+            if let Some(&b) = self.buf.get(i + n)
+                && let Some(slot) = self.buf.get_mut(i)
+            {
+                *slot = b;
             }
         }
         self.len = len - n;
