@@ -1,8 +1,10 @@
 //! Firmware tasks: build with a blob, check the release ELF (no panic paths; RAM and flash
 //! budgets), and fly it in QEMU against the simulator (firmware in the loop).
 //!
-//! * `cargo xtask firmware-test [--blob FILE] [--seed N] [--timeout SECS]` — builds the firmware
-//!   with a mission blob (default: the demo mission of `sortie_sim::fil::demo`), runs the panic
+//! * `cargo xtask firmware-test [--plan MAP [--vehicles N] | --blob FILE [--world PLAN_GEOJSON]]
+//!   [--seed N] [--timeout SECS]` — builds the firmware with a mission blob (vehicle 1 of
+//!   `sortie plan` over MAP, a given blob, or by default the demo mission of
+//!   `sortie_sim::fil::demo`), runs the panic
 //!   and size checks on that ELF, starts `qemu-system-arm -machine mps2-an386` with UART0 on a
 //!   local TCP socket, flies the mission lock-step with `sortie_sim::fil` playing the autopilot
 //!   and the vehicle, then flies the same blob and seed in process and compares the two tracks.
@@ -16,7 +18,6 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use object::{Object, ObjectSection, ObjectSymbol, SectionFlags, SymbolKind};
 use sortie_core::config::MAX_BLOB_BYTES;
 use sortie_core::mission::{self, Mission};
 use sortie_sim::fil::{self, Firmware, Flight, InProcess};
@@ -24,12 +25,11 @@ use sortie_sim::{SimConfig, World};
 
 use crate::ci::MCU_TARGET;
 
-/// The RAM budget of an STM32F4-class MCU (also `memory.x`'s RAM length), bytes.
-pub const RAM_BUDGET: u64 = 192 * 1024;
-/// The flash budget (also `memory.x`'s FLASH length), bytes.
-pub const FLASH_BUDGET: u64 = 1024 * 1024;
-/// Start of RAM on the board: sections below are in flash.
-const RAM_ORIGIN: u64 = 0x2000_0000;
+mod elf;
+mod plan;
+
+pub use elf::{panic_check_task, size_check};
+
 /// The firmware's track must match the pure-host track to within this, metres, at every step.
 pub const TRACK_TOLERANCE_M: f64 = 0.01;
 
@@ -68,290 +68,17 @@ pub fn build(blob: &Path) -> Result<PathBuf> {
     Ok(elf_path())
 }
 
-// ---------------------------------------------------------------------------------------------
-// ELF checks
-
-/// Symbol-name fragments of the functions through which Rust code panics. The mangled names
-/// contain the identifiers verbatim, so a substring test finds them.
-const PANIC_ENTRY_POINTS: &[&str] = &[
-    "panicking",
-    "panic_bounds_check",
-    "unwrap_failed",
-    "expect_failed",
-    "slice_index_fail",
-    "slice_end_index_len_fail",
-    "slice_start_index_len_fail",
-    "slice_index_order_fail",
-    "len_mismatch_fail",
-    "str_index_overflow_fail",
-    "slice_error_fail",
-    "assert_failed",
-    "panic_fmt",
-    "panic_const",
-    "rust_begin_unwind",
-];
-
-/// Result of the panic check.
-#[derive(Debug)]
-pub struct PanicReport {
-    /// Panic entry points linked into the ELF (name, address).
-    pub entry_points: Vec<(String, u64)>,
-    /// Direct calls / branches to them: (caller, call site address, callee).
-    pub call_sites: Vec<(String, u64, String)>,
-    /// The panic handler's own symbol, if linked.
-    pub handler: Option<String>,
-}
-
-/// Finds every panic entry point linked into `elf` and every `BL`/`B.W` that targets one.
-///
-/// A panic path costs a call to one of these functions, and the linker (with `--gc-sections` and
-/// LTO) keeps only what is referenced: an ELF without them has no reachable panic. The call-site
-/// scan decodes every Thumb-2 `BL` / `B.W` in `.text` to say who would call them.
-pub fn panic_check(elf: &Path) -> Result<PanicReport> {
-    let data = std::fs::read(elf).with_context(|| format!("reading {}", elf.display()))?;
-    let file = object::File::parse(&*data).with_context(|| format!("parsing {}", elf.display()))?;
-    let mut functions: Vec<(u64, u64, String)> = Vec::new();
-    let mut entry_points = Vec::new();
-    let mut handler = None;
-    for sym in file.symbols() {
-        if sym.kind() != SymbolKind::Text {
-            continue;
-        }
-        let Ok(name) = sym.name() else { continue };
-        let addr = sym.address() & !1; // Thumb bit
-        functions.push((addr, sym.size(), name.to_owned()));
-        // The `#[panic_handler]` function of firmware/src/main.rs is `panic`.
-        if name.contains("rust_begin_unwind") {
-            handler = Some(name.to_owned());
-            continue;
-        }
-        if PANIC_ENTRY_POINTS.iter().any(|p| name.contains(p)) {
-            entry_points.push((name.to_owned(), addr));
-        }
-    }
-    functions.sort();
-    let mut call_sites = Vec::new();
-    if let Some(text) = file.section_by_name(".text") {
-        let base = text.address();
-        let bytes = text.data()?;
-        let targets: Vec<(u64, &str)> =
-            entry_points.iter().map(|(n, a)| (*a, n.as_str())).collect();
-        let mut i = 0;
-        while i + 4 <= bytes.len() {
-            let hw1 = u32::from(u16::from_le_bytes([bytes[i], bytes[i + 1]]));
-            let hw2 = u32::from(u16::from_le_bytes([bytes[i + 2], bytes[i + 3]]));
-            // BL (T1): 11110 S imm10 | 11 J1 1 J2 imm11; B.W (T4): 11110 S imm10 | 10 J1 1 J2 imm11.
-            if hw1 >> 11 == 0b11110 && (hw2 >> 14) & 0b10 == 0b10 && (hw2 >> 12) & 1 == 1 {
-                let s = (hw1 >> 10) & 1;
-                let j1 = (hw2 >> 13) & 1;
-                let j2 = (hw2 >> 11) & 1;
-                let i1 = !(j1 ^ s) & 1;
-                let i2 = !(j2 ^ s) & 1;
-                let imm = (s << 24)
-                    | (i1 << 23)
-                    | (i2 << 22)
-                    | ((hw1 & 0x3FF) << 12)
-                    | ((hw2 & 0x7FF) << 1);
-                let offset = ((imm << 7) as i32) >> 7; // sign-extend 25 bits
-                let site = base + i as u64;
-                let target = (site as i64 + 4 + i64::from(offset)) as u64;
-                if let Some((_, callee)) = targets.iter().find(|(a, _)| *a == target) {
-                    let caller = functions
-                        .iter()
-                        .rfind(|(a, size, _)| *a <= site && site < a + (*size).max(1))
-                        .map_or("?", |(_, _, n)| n.as_str());
-                    // The panic machinery calling itself is not a panic path into it.
-                    if !PANIC_ENTRY_POINTS.iter().any(|p| caller.contains(p))
-                        && Some(caller) != handler.as_deref()
-                    {
-                        call_sites.push((caller.to_owned(), site, (*callee).to_owned()));
-                    }
-                }
-            }
-            i += 2;
-        }
-    }
-    Ok(PanicReport {
-        entry_points,
-        call_sites,
-        handler,
-    })
-}
-
-/// Prints the panic check and fails if any panic entry point is linked.
-pub fn panic_check_task(elf: &Path) -> Result<()> {
-    let r = panic_check(elf)?;
-    eprintln!("panic check of {}:", elf.display());
-    eprintln!(
-        "  panic handler linked: {}",
-        r.handler.as_deref().unwrap_or("no (nothing references it)")
-    );
-    let lines = addr2line::Loader::new(elf).ok();
-    for (caller, site, callee) in &r.call_sites {
-        eprintln!("  call site {site:#010x} in {caller}\n    -> {callee}");
-        // The inlined frames at the call site say which source line panics. A call shared by
-        // several panics (line 0) is explained by the nearest located instruction before it.
-        let located = |a: u64| {
-            lines
-                .as_ref()
-                .and_then(|l| l.find_location(a).ok().flatten())
-                .is_some_and(|l| l.line.unwrap_or(0) > 0)
-        };
-        let probe = (0..64u64)
-            .map(|k| site.saturating_sub(2 * k))
-            .find(|a| located(*a))
-            .unwrap_or(*site);
-        if probe != *site {
-            eprintln!("    (call shared by several paths; nearest located code at {probe:#010x})");
-        }
-        if let Some(frames) = lines.as_ref().and_then(|l| l.find_frames(probe).ok()) {
-            let mut frames = frames;
-            while let Ok(Some(f)) = frames.next() {
-                let func = f
-                    .function
-                    .as_ref()
-                    .and_then(|n| n.demangle().ok().map(|d| d.into_owned()))
-                    .unwrap_or_default();
-                let at = f
-                    .location
-                    .map(|l| format!("{}:{}", l.file.unwrap_or("?"), l.line.unwrap_or(0)))
-                    .unwrap_or_default();
-                eprintln!("       at {func} ({at})");
-            }
-        }
-    }
-    if !r.entry_points.is_empty() {
-        for (n, a) in &r.entry_points {
-            eprintln!("  panic entry point linked: {n} at {a:#010x}");
-        }
-        bail!(
-            "{} panic entry point(s) and {} call site(s) in the firmware",
-            r.entry_points.len(),
-            r.call_sites.len()
-        );
-    }
-    eprintln!(
-        "  no panic entry point ({} names checked) and no call site",
-        PANIC_ENTRY_POINTS.len()
-    );
-    Ok(())
-}
-
-/// Section sizes of the ELF that the budgets count.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Sizes {
-    /// `.vector_table` + `.text`.
-    pub text: u64,
-    /// `.rodata`.
-    pub rodata: u64,
-    /// `.mission_blob`.
-    pub blob: u64,
-    /// `.data` (in RAM, and its initial values in flash).
-    pub data: u64,
-    /// `.bss` + `.uninit`.
-    pub bss: u64,
-}
-
-impl Sizes {
-    /// Flash: code, constants, the blob and `.data`'s load image.
-    pub fn flash(&self) -> u64 {
-        self.text + self.rodata + self.blob + self.data
-    }
-
-    /// Flash with the largest blob the core accepts instead of the linked one.
-    pub fn flash_at_capacity(&self) -> u64 {
-        self.text + self.rodata + MAX_BLOB_BYTES as u64 + self.data
-    }
-
-    /// Static RAM.
-    pub fn ram_static(&self) -> u64 {
-        self.data + self.bss
-    }
-}
-
-/// Reads the section sizes of `elf`.
-pub fn sizes(elf: &Path) -> Result<Sizes> {
-    let data = std::fs::read(elf).with_context(|| format!("reading {}", elf.display()))?;
-    let file = object::File::parse(&*data).with_context(|| format!("parsing {}", elf.display()))?;
-    let mut s = Sizes::default();
-    for sec in file.sections() {
-        let alloc = matches!(sec.flags(), SectionFlags::Elf { sh_flags } if sh_flags & u64::from(object::elf::SHF_ALLOC) != 0);
-        if !alloc {
-            continue;
-        }
-        let size = sec.size();
-        match sec.name().unwrap_or("") {
-            ".vector_table" | ".text" => s.text += size,
-            ".rodata" => s.rodata += size,
-            ".mission_blob" => s.blob += size,
-            ".data" => s.data += size,
-            ".bss" | ".uninit" => s.bss += size,
-            other if sec.address() < RAM_ORIGIN && size > 0 => {
-                eprintln!("  note: flash section {other} of {size} B counted as text");
-                s.text += size;
-            }
-            other if size > 0 => {
-                eprintln!("  note: RAM section {other} of {size} B counted as bss");
-                s.bss += size;
-            }
-            _ => {}
-        }
-    }
-    Ok(s)
-}
-
-/// Prints the size check and fails if a budget is exceeded. `stack` is the measured stack
-/// high-water mark, when a run measured it.
-pub fn size_check(elf: &Path, stack: Option<u64>) -> Result<Sizes> {
-    let s = sizes(elf)?;
-    eprintln!("size check of {}:", elf.display());
-    eprintln!(
-        "  flash: .text {} + .rodata {} + blob {} + .data {} = {} B of {} B ({:.1} %)",
-        s.text,
-        s.rodata,
-        s.blob,
-        s.data,
-        s.flash(),
-        FLASH_BUDGET,
-        100.0 * s.flash() as f64 / FLASH_BUDGET as f64
-    );
-    eprintln!(
-        "  flash with a blob at capacity ({MAX_BLOB_BYTES} B): {} B",
-        s.flash_at_capacity()
-    );
-    let ram = s.ram_static() + stack.unwrap_or(0);
-    match stack {
-        Some(st) => eprintln!(
-            "  RAM: .data {} + .bss {} + stack high-water {} = {} B of {} B ({:.1} %)",
-            s.data,
-            s.bss,
-            st,
-            ram,
-            RAM_BUDGET,
-            100.0 * ram as f64 / RAM_BUDGET as f64
-        ),
-        None => eprintln!(
-            "  RAM: .data {} + .bss {} = {} B static of {} B (stack measured by firmware-test)",
-            s.data, s.bss, ram, RAM_BUDGET
-        ),
-    }
-    if s.flash() > FLASH_BUDGET || s.flash_at_capacity() > FLASH_BUDGET {
-        bail!("flash budget of {FLASH_BUDGET} B exceeded");
-    }
-    if ram > RAM_BUDGET {
-        bail!("RAM budget of {RAM_BUDGET} B exceeded ({ram} B)");
-    }
-    Ok(s)
-}
-
-// ---------------------------------------------------------------------------------------------
-// Firmware in the loop
-
 /// Options of `firmware-test`.
 #[derive(Debug, Clone)]
 pub struct TestOptions {
-    /// Blob to fly; `None`: the demo mission.
+    /// Blob to fly; `None`: the plan of `plan`, else the demo mission.
     pub blob: Option<PathBuf>,
+    /// `plan.geojson` whose `obstacle` features are the true world of `blob`.
+    pub world: Option<PathBuf>,
+    /// Map to plan over with `sortie plan` (vehicle 1's blob is flown).
+    pub plan: Option<PathBuf>,
+    /// Vehicles of that plan.
+    pub vehicles: usize,
     /// Seed of the simulation (GPS error).
     pub seed: u64,
     /// Wall-time limit of the whole QEMU run.
@@ -362,6 +89,9 @@ impl TestOptions {
     fn parse(args: &[String]) -> Result<Self> {
         let mut o = Self {
             blob: None,
+            world: None,
+            plan: None,
+            vehicles: 4,
             seed: 1,
             timeout: Duration::from_secs(300),
         };
@@ -374,6 +104,13 @@ impl TestOptions {
             };
             match a.as_str() {
                 "--blob" => o.blob = Some(PathBuf::from(value("--blob")?)),
+                "--world" => o.world = Some(PathBuf::from(value("--world")?)),
+                "--plan" => o.plan = Some(PathBuf::from(value("--plan")?)),
+                "--vehicles" => {
+                    o.vehicles = value("--vehicles")?
+                        .parse()
+                        .context("--vehicles: not an integer")?;
+                }
                 "--seed" => {
                     o.seed = value("--seed")?.parse().context("--seed: not an integer")?;
                 }
@@ -384,7 +121,7 @@ impl TestOptions {
                     o.timeout = Duration::from_secs(s);
                 }
                 other => bail!(
-                    "firmware-test: unknown argument {other:?} (usage: firmware-test [--blob FILE] [--seed N] [--timeout SECS])"
+                    "firmware-test: unknown argument {other:?} (usage: firmware-test [--plan MAP [--vehicles N] | --blob FILE [--world PLAN_GEOJSON]] [--seed N] [--timeout SECS])"
                 ),
             }
         }
@@ -536,39 +273,43 @@ fn connect(port: u16, limit: Duration) -> Result<TcpStream> {
 
 /// The blob, its decoded mission and the true world to fly in.
 fn mission_and_world(o: &TestOptions) -> Result<(PathBuf, Vec<u8>, Mission, World, String)> {
-    match &o.blob {
-        Some(path) => {
-            let bytes =
-                std::fs::read(path).with_context(|| format!("reading blob {}", path.display()))?;
-            let m = mission::decode(&bytes).map_err(|e| {
-                anyhow::anyhow!("blob {}: rejected by the core: {e}", path.display())
-            })?;
-            // A planned blob carries the roadmap but not the buildings: without a world the
-            // clearance figure is the world's cap (reported as such).
-            Ok((
-                path.clone(),
-                bytes,
-                m,
-                World::empty(),
-                format!("blob {}", path.display()),
-            ))
+    let (path, world_file, what) = match (&o.blob, &o.plan) {
+        (Some(_), Some(_)) => bail!("firmware-test: give --blob or --plan, not both"),
+        (Some(b), None) => (b.clone(), o.world.clone(), format!("blob {}", b.display())),
+        (None, Some(map)) => {
+            let stem = map
+                .file_name()
+                .map_or_else(|| "map".into(), |s| s.to_string_lossy().replace('.', "-"));
+            let out = out_dir()?.join(format!("plan-{stem}"));
+            let blob = plan::run_plan(map, o.vehicles, o.seed, &out)?;
+            let what = format!(
+                "vehicle 1 of `sortie plan --map {} --vehicles {} --seed {}`",
+                map.display(),
+                o.vehicles,
+                o.seed
+            );
+            (blob, Some(out.join("plan.geojson")), what)
         }
-        None => {
+        (None, None) => {
             let (m, world) = fil::demo();
             let mut buf = vec![0u8; MAX_BLOB_BYTES];
             let n = mission::encode(&m, &mut buf).map_err(|e| anyhow::anyhow!("demo blob: {e}"))?;
             buf.truncate(n);
             let path = out_dir()?.join("demo.blob");
             std::fs::write(&path, &buf).with_context(|| format!("writing {}", path.display()))?;
-            Ok((
-                path,
-                buf,
-                m,
-                world,
-                "demo mission (sortie_sim::fil::demo)".into(),
-            ))
+            let what = "demo mission (sortie_sim::fil::demo)".to_owned();
+            return Ok((path, buf, m, world, what));
         }
-    }
+    };
+    let bytes = std::fs::read(&path).with_context(|| format!("reading blob {}", path.display()))?;
+    let m = mission::decode(&bytes)
+        .map_err(|e| anyhow::anyhow!("blob {}: rejected by the core: {e}", path.display()))?;
+    // Without a world the clearance figure is the world's cap (reported as such).
+    let world = match world_file {
+        Some(w) => plan::world(&w, &m.origin)?,
+        None => World::empty(),
+    };
+    Ok((path, bytes, m, world, what))
 }
 
 fn percentile(sorted: &[Duration], q: f64) -> Duration {

@@ -3,7 +3,8 @@
 //! Tasks:
 //! * `ci` — fmt check, clippy `-D warnings`, every test, the core for thumbv7em, the firmware.
 //! * `bench <name>` — run a benchmark that prints a table (`cargo xtask bench list` lists them).
-//! * `firmware-test [--blob FILE] [--seed N] [--timeout SECS]` — the firmware in the loop (QEMU).
+//! * `firmware-test [--plan MAP | --blob FILE] [--seed N] [--timeout SECS]` — the firmware in
+//!   the loop (QEMU).
 //! * `panic-check [ELF]`, `size-check [ELF]` — the firmware ELF checks alone.
 
 use std::process::Command;
@@ -25,7 +26,7 @@ fn main() -> Result<()> {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | bench NAME [ARGS...] | firmware-test [--blob FILE] | panic-check [ELF] | size-check [ELF]>"
+                "usage: cargo xtask <ci | bench NAME [ARGS...] | firmware-test [--plan MAP | --blob FILE] | panic-check [ELF] | size-check [ELF]>"
             );
             bail!("unknown or missing task")
         }
