@@ -63,6 +63,8 @@ pub fn build(blob: &Path) -> Result<PathBuf> {
         crate::cargo()
             .args(["build", "-p", "sortie-firmware", "--target", MCU_TARGET])
             .args(["--profile", "firmware"])
+            // defmt keeps only `error` logs unless told otherwise at compile time.
+            .env("DEFMT_LOG", "info")
             .env("SORTIE_BLOB", &blob),
     )?;
     Ok(elf_path())
