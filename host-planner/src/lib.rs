@@ -12,3 +12,4 @@ pub mod paths;
 pub mod roadmap;
 pub mod timing;
 pub mod tours;
+pub mod traffic;

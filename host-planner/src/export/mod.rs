@@ -1,1 +1,3 @@
 //! Exports: GeoJSON, KML, SVG figures.
+
+pub mod kml;
