@@ -40,7 +40,7 @@ impl Track {
     /// Builds a track, checking that times are finite and non-decreasing.
     pub fn new(points: Vec<TrackPoint>) -> Result<Self, String> {
         for (i, w) in points.windows(2).enumerate() {
-            if !(w[1].t >= w[0].t) {
+            if w[1].t < w[0].t || w[1].t.is_nan() {
                 return Err(format!(
                     "track time goes backwards at sample {}: {} s after {} s",
                     i + 1,
@@ -146,10 +146,10 @@ pub fn encounters(a: &Track, b: &Track, sep: Separation) -> Vec<Encounter> {
         let next_a = a.points.get(ia + 1).map_or(hi, |p| p.t);
         let next_b = b.points.get(ib + 1).map_or(hi, |p| p.t);
         let t_end = next_a.min(next_b).min(hi);
-        if t_end >= t {
-            if let Some(seg) = piece_encounter(a, ia, b, ib, t, t_end, h2, sep.vertical_m) {
-                push_merged(&mut out, seg);
-            }
+        if t_end >= t
+            && let Some(seg) = piece_encounter(a, ia, b, ib, t, t_end, h2, sep.vertical_m)
+        {
+            push_merged(&mut out, seg);
         }
         if t_end >= hi {
             break;
@@ -171,17 +171,17 @@ pub fn encounters(a: &Track, b: &Track, sep: Separation) -> Vec<Encounter> {
 
 /// Appends `seg`, merging it with the previous encounter when they touch.
 fn push_merged(out: &mut Vec<Encounter>, seg: Encounter) {
-    if let Some(last) = out.last_mut() {
-        if seg.t_start <= last.t_end + 1e-9 {
-            last.t_end = last.t_end.max(seg.t_end);
-            if seg.min_horizontal_m < last.min_horizontal_m {
-                last.min_horizontal_m = seg.min_horizontal_m;
-                last.t_closest = seg.t_closest;
-                last.vertical_m = seg.vertical_m;
-                last.at = seg.at;
-            }
-            return;
+    if let Some(last) = out.last_mut()
+        && seg.t_start <= last.t_end + 1e-9
+    {
+        last.t_end = last.t_end.max(seg.t_end);
+        if seg.min_horizontal_m < last.min_horizontal_m {
+            last.min_horizontal_m = seg.min_horizontal_m;
+            last.t_closest = seg.t_closest;
+            last.vertical_m = seg.vertical_m;
+            last.at = seg.at;
         }
+        return;
     }
     out.push(seg);
 }

@@ -145,13 +145,13 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
                 samples: Vec::new(),
             }
         });
-        if let Some(last) = entry.samples.last() {
-            if s.t <= last.t {
-                return Err(format!(
-                    "line {ln}: time {} s of `{id}` does not increase (previous {} s)",
-                    s.t, last.t
-                ));
-            }
+        if let Some(last) = entry.samples.last()
+            && s.t <= last.t
+        {
+            return Err(format!(
+                "line {ln}: time {} s of `{id}` does not increase (previous {} s)",
+                s.t, last.t
+            ));
         }
         if buffer.is_some() {
             entry.buffer_m = buffer;
@@ -235,14 +235,14 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
             ),
             Some(_) => return Err(format!("{here}: properties.times must be an array")),
         };
-        if let Some(ts) = &times {
-            if ts.len() != coords.len() {
-                return Err(format!(
-                    "{here}: properties.times has {} entries for {} vertices",
-                    ts.len(),
-                    coords.len()
-                ));
-            }
+        if let Some(ts) = &times
+            && ts.len() != coords.len()
+        {
+            return Err(format!(
+                "{here}: properties.times has {} entries for {} vertices",
+                ts.len(),
+                coords.len()
+            ));
         }
         let buffer_m = match props.and_then(|p| p.get("buffer_m")) {
             None | Some(Value::Null) => None,
@@ -276,12 +276,12 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
                 }
             };
             check_lon_lat(nums[0], nums[1]).map_err(|m| format!("{here}: vertex {j}: {m}"))?;
-            if let Some(prev) = samples.last().map(|s: &GeoSample| s.t) {
-                if t <= prev {
-                    return Err(format!(
-                        "{here}: vertex {j}: time {t} s does not increase (previous {prev} s)"
-                    ));
-                }
+            if let Some(prev) = samples.last().map(|s: &GeoSample| s.t)
+                && t <= prev
+            {
+                return Err(format!(
+                    "{here}: vertex {j}: time {t} s does not increase (previous {prev} s)"
+                ));
             }
             samples.push(GeoSample {
                 t,

@@ -68,10 +68,10 @@ fn ring_coords(out: &mut String, ring: &Ring) {
     for p in ring {
         let _ = write!(out, "{:.7},{:.7},0 ", p[0], p[1]);
     }
-    if let (Some(first), Some(last)) = (ring.first(), ring.last()) {
-        if first != last {
-            let _ = write!(out, "{:.7},{:.7},0", first[0], first[1]);
-        }
+    if let (Some(first), Some(last)) = (ring.first(), ring.last())
+        && first != last
+    {
+        let _ = write!(out, "{:.7},{:.7},0", first[0], first[1]);
     }
 }
 
