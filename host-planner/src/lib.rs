@@ -10,6 +10,7 @@ pub mod export;
 pub mod map;
 pub mod paths;
 pub mod roadmap;
+pub mod schedule;
 pub mod timing;
 pub mod tours;
 pub mod traffic;
