@@ -8,6 +8,7 @@ pub mod budget;
 pub mod deconflict;
 pub mod export;
 pub mod map;
+pub mod mission;
 pub mod paths;
 pub mod roadmap;
 pub mod schedule;
