@@ -5,6 +5,7 @@
 //! times → allocation and tours → deconfliction and timed schedules → mission blobs and exports.
 
 pub mod budget;
+pub mod contingency;
 pub mod deconflict;
 pub mod export;
 pub mod map;
