@@ -11,6 +11,7 @@ pub mod export;
 pub mod map;
 pub mod mission;
 pub mod paths;
+pub mod plan;
 pub mod roadmap;
 pub mod schedule;
 pub mod timing;

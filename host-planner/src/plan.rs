@@ -1,0 +1,123 @@
+//! The whole plan, `sortie plan` as a library call: map → budget → roadmap → targets → travel
+//! times → allocation and tours → timed schedules → deconfliction → contingencies → blobs and
+//! exports. [`plan`] computes everything in memory; [`output::write`] writes the directory.
+//!
+//! Determinism: the same inputs and seed give byte-identical blobs and `report.json`. Wall-clock
+//! stage times are kept out of the report, in `timings.json`.
+
+pub mod fleet;
+pub mod output;
+pub mod report;
+
+use serde::{Deserialize, Serialize};
+
+/// The `[plan]` section of the TOML configuration (every field optional).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanParams {
+    /// Horizontal separation between our vehicles, m. Default `2 · (e_pos + e_wind)`: each
+    /// vehicle may be off its schedule by its position error plus the wind allowance.
+    pub separation_m: Option<f64>,
+    /// Vertical separation, m: vehicles on layers this far apart are separated. Also the
+    /// spacing of the altitude layers inside the band (nominal first).
+    pub vertical_separation_m: f64,
+    /// Launch interval between consecutive vehicles, s. Default: the time to fly the horizontal
+    /// separation at `max(vmin, vmax / 2)`, rounded up to 0.5 s.
+    pub launch_interval_s: Option<f64>,
+    /// Extra launch slots tried when reversal and layers both fail.
+    pub launch_slots: usize,
+    /// Horizontal buffer around known traffic when the traffic file gives none, m.
+    pub traffic_buffer_m: f64,
+    /// Wall-clock budget of the tour solver, s.
+    pub solver_time_s: f64,
+    /// Largest polyline simplification of the routes, m (never above half an edge's clearance).
+    pub simplify_tolerance_m: f64,
+    /// Precompute the loss-of-one-vehicle contingencies.
+    pub contingencies: bool,
+    /// Improvement moves per re-allocated contingency tour.
+    pub improve_rounds: usize,
+    /// The separation minimum written into the blobs for the onboard monitor, m. Default
+    /// `2 · e_pos` (two vehicles' position errors).
+    pub onboard_separation_m: Option<f64>,
+}
+
+impl Default for PlanParams {
+    fn default() -> Self {
+        PlanParams {
+            separation_m: None,
+            vertical_separation_m: 10.0,
+            launch_interval_s: None,
+            launch_slots: 3,
+            traffic_buffer_m: 30.0,
+            solver_time_s: 1.0,
+            simplify_tolerance_m: 0.5,
+            contingencies: true,
+            improve_rounds: 2000,
+            onboard_separation_m: None,
+        }
+    }
+}
+
+impl PlanParams {
+    /// Checks every value, naming the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("[plan] {name} = {v}: must be a positive number"))
+            }
+        };
+        if let Some(v) = self.separation_m {
+            pos("separation_m", v)?;
+        }
+        pos("vertical_separation_m", self.vertical_separation_m)?;
+        if let Some(v) = self.launch_interval_s {
+            pos("launch_interval_s", v)?;
+        }
+        if !(self.traffic_buffer_m.is_finite() && self.traffic_buffer_m >= 0.0) {
+            return Err("[plan] traffic_buffer_m: must be ≥ 0".into());
+        }
+        pos("solver_time_s", self.solver_time_s)?;
+        if !(self.simplify_tolerance_m.is_finite() && self.simplify_tolerance_m >= 0.0) {
+            return Err("[plan] simplify_tolerance_m: must be ≥ 0".into());
+        }
+        if let Some(v) = self.onboard_separation_m {
+            pos("onboard_separation_m", v)?;
+        }
+        Ok(())
+    }
+}
+
+/// Splits the `[plan]` table out of a TOML configuration so the rest can be read by the
+/// stages' own `Config` (which refuses unknown sections).
+pub fn split_plan_section(text: &str) -> Result<(String, PlanParams), String> {
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let params = match table.remove("plan") {
+        None => PlanParams::default(),
+        Some(v) => v
+            .try_into()
+            .map_err(|e: toml::de::Error| format!("[plan]: {e}"))?,
+    };
+    params.validate()?;
+    let rest = toml::to_string(&table).map_err(|e| e.to_string())?;
+    Ok((rest, params))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plan_section_is_split_and_validated() {
+        let (rest, p) =
+            split_plan_section("[budget]\nn_ph = 3.0\n[plan]\nvertical_separation_m = 8.0\n")
+                .unwrap();
+        assert_eq!(p.vertical_separation_m, 8.0);
+        assert!(rest.contains("n_ph") && !rest.contains("plan"));
+        let e = split_plan_section("[plan]\nvertical_separation = 8.0\n").unwrap_err();
+        assert!(e.contains("vertical_separation"), "{e}");
+        let e = split_plan_section("[plan]\nsolver_time_s = -1.0\n").unwrap_err();
+        assert!(e.contains("solver_time_s"), "{e}");
+    }
+}

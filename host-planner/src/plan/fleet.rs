@@ -1,0 +1,511 @@
+//! The fleet stage of the plan: tours → timed schedules → deconfliction → contingencies.
+//!
+//! Independent of how the tours were found: it needs the roadmap, a [`Router`] (recovered
+//! shortest paths and their travel times), the vehicle profile and the separation rules.
+//!
+//! Launches are staggered: vehicle `i` (in priority order) launches at `i · Δ`, with `Δ` the
+//! launch interval, because every tour starts from the one base and simultaneous launches from
+//! one point cannot be separated by reversal or layers alone. The options tried for a vehicle, in
+//! order, are: as planned; reversed; each other altitude layer (as planned, then reversed); then
+//! the same again in later launch slots (slot `s` adds `s · n · Δ`, after every other launch).
+//! The launch slots are an extension of the paper's two rules, used only when both fail.
+
+use serde::Serialize;
+
+use crate::contingency;
+use crate::deconflict::{self, Deconfliction, FixedTrack, FlightOption, Separation};
+use crate::roadmap::{NodeId, Roadmap};
+use crate::schedule::{self, RoadPath, Schedule, TimingSpec, VertexTiming};
+use crate::timing::profile::VehicleProfile;
+use crate::timing::speed_profile::SpeedProfile;
+use crate::timing::wind::Wind;
+
+/// Shortest paths between roadmap nodes and their travel times.
+pub trait Router {
+    /// The recovered path from `from` to `to`, or `None` if unreachable.
+    fn path(&self, from: NodeId, to: NodeId) -> Option<RoadPath>;
+    /// The travel time from `from` to `to`, s (`INFINITY` if unreachable).
+    fn time(&self, from: NodeId, to: NodeId) -> f64;
+}
+
+/// Everything the fleet stage needs besides the tours.
+#[derive(Debug, Clone)]
+pub struct FleetSetup<'a> {
+    /// The roadmap.
+    pub roadmap: &'a Roadmap,
+    /// The base node (start and end of every tour).
+    pub base: NodeId,
+    /// The vehicle profile.
+    pub profile: &'a VehicleProfile,
+    /// Known mean wind.
+    pub wind: Wind,
+    /// Altitude layers, nominal first.
+    pub layers: Vec<f64>,
+    /// Separation between our vehicles.
+    pub separation: Separation,
+    /// Launch interval Δ, s.
+    pub launch_interval_s: f64,
+    /// Extra launch slots tried after reversal and layers fail.
+    pub launch_slots: usize,
+    /// Largest polyline simplification, metres (also bounded by half the edge clearance).
+    pub simplify_tolerance_m: f64,
+    /// Added to each leg's clearance for the corridor half-width stored onboard.
+    pub half_width_extra_m: f64,
+    /// Known traffic.
+    pub traffic: Vec<FixedTrack>,
+}
+
+/// A failure of the fleet stage.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct FleetError(pub String);
+
+/// The outcome of scheduling and deconflicting a set of tours.
+#[derive(Debug, Clone, Serialize)]
+pub struct FleetPlan {
+    /// Vehicle ids in priority order (index into `schedules`).
+    pub vehicles: Vec<usize>,
+    /// The chosen schedule of each vehicle.
+    pub schedules: Vec<Schedule>,
+    /// Conflicts found and how they were resolved (vehicle indices are real vehicle ids).
+    pub deconfliction: Deconfliction,
+}
+
+/// The contingency plan for the loss of one vehicle.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContingencyPlan {
+    /// The lost vehicle.
+    pub lost: usize,
+    /// Survivors' schedules (times as if the loss happened at launch).
+    pub fleet: FleetPlan,
+}
+
+/// The closed path base → tour → base (tour reversed if asked).
+pub fn tour_path<R: Router>(
+    setup: &FleetSetup<'_>,
+    router: &R,
+    vehicle: usize,
+    tour: &[NodeId],
+    reversed: bool,
+) -> Result<RoadPath, FleetError> {
+    let mut stops: Vec<NodeId> = Vec::with_capacity(tour.len() + 2);
+    stops.push(setup.base);
+    if reversed {
+        stops.extend(tour.iter().rev());
+    } else {
+        stops.extend(tour.iter());
+    }
+    stops.push(setup.base);
+    let mut path = RoadPath {
+        nodes: vec![setup.base],
+        edges: vec![],
+    };
+    for w in stops.windows(2) {
+        if w[0] == w[1] {
+            continue;
+        }
+        let leg = router.path(w[0], w[1]).ok_or_else(|| {
+            FleetError(format!(
+                "vehicle {}: no path from node {} to node {}",
+                vehicle + 1,
+                w[0],
+                w[1]
+            ))
+        })?;
+        path.extend(&leg)
+            .map_err(|e| FleetError(format!("vehicle {}: {e}", vehicle + 1)))?;
+    }
+    Ok(path)
+}
+
+/// Times a closed tour: geometry, simplification, speed profile (from `v0` at launch to rest
+/// at landing), waypoints. The schedule is at layer 0, launch time 0.
+pub fn time_tour<R: Router>(
+    setup: &FleetSetup<'_>,
+    router: &R,
+    vehicle: usize,
+    tour: &[NodeId],
+    reversed: bool,
+) -> Result<Schedule, FleetError> {
+    let path = tour_path(setup, router, vehicle, tour, reversed)?;
+    if path.edges.is_empty() {
+        return Err(FleetError(format!(
+            "vehicle {}: its tour has no leg to fly (all its targets are the base)",
+            vehicle + 1
+        )));
+    }
+    let p = setup.profile;
+    let g = schedule::path_geometry(setup.roadmap, &path, |alpha| {
+        if p.is_straight_through(alpha) {
+            f64::INFINITY
+        } else {
+            p.vmin
+        }
+    });
+    let g = schedule::simplify(&g, setup.simplify_tolerance_m);
+    let sp = SpeedProfile::compute(&g.points, &g.caps, p, &setup.wind, p.v0, 0.0)
+        .map_err(|e| FleetError(format!("vehicle {}: speed profile: {e}", vehicle + 1)))?;
+    let timing: Vec<VertexTiming> = sp
+        .at_vertices()
+        .map(|s| VertexTiming {
+            t: s.t,
+            v: s.v,
+            e: s.e,
+        })
+        .collect();
+    let visits: Vec<NodeId> = if reversed {
+        tour.iter().rev().copied().collect()
+    } else {
+        tour.to_vec()
+    };
+    schedule::build(
+        &g,
+        &timing,
+        visits,
+        TimingSpec {
+            vehicle,
+            reversed,
+            layer: 0,
+            altitude_m: setup.layers[0],
+            launch_t: 0.0,
+            half_width_extra_m: setup.half_width_extra_m,
+        },
+    )
+    .map_err(FleetError)
+}
+
+/// The options of the vehicle at priority position `i` of `n`.
+fn options(setup: &FleetSetup<'_>) -> Vec<FlightOption> {
+    let mut out = Vec::new();
+    for slot in 0..=setup.launch_slots {
+        for layer in 0..setup.layers.len() {
+            for reversed in [false, true] {
+                out.push(FlightOption {
+                    reversed,
+                    layer,
+                    launch_slot: slot,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Shifts a layer-0, launch-0 schedule to a layer and launch time.
+fn place(base: &Schedule, layer: usize, altitude: f64, launch_t: f64) -> Schedule {
+    let mut s = base.clone();
+    s.layer = layer;
+    s.altitude_m = altitude;
+    s.launch_t = launch_t;
+    for w in &mut s.waypoints {
+        w.pos[2] = altitude;
+        w.t += launch_t;
+    }
+    s
+}
+
+/// Schedules and deconflicts the tours of `vehicles` (`tours[i]` belongs to `vehicles[i]`).
+pub fn schedule_fleet<R: Router + Sync>(
+    setup: &FleetSetup<'_>,
+    router: &R,
+    vehicles: &[usize],
+    tours: &[Vec<NodeId>],
+) -> Result<FleetPlan, FleetError> {
+    use rayon::prelude::*;
+    let n = vehicles.len();
+    // Both directions of every tour, timed once (in parallel); layers and launch slots only
+    // shift altitude and time.
+    let timed: Vec<Result<[Schedule; 2], FleetError>> = vehicles
+        .par_iter()
+        .zip(tours.par_iter())
+        .map(|(&v, t)| {
+            Ok([
+                time_tour(setup, router, v, t, false)?,
+                time_tour(setup, router, v, t, true)?,
+            ])
+        })
+        .collect();
+    let timed: Vec<[Schedule; 2]> = timed.into_iter().collect::<Result<_, _>>()?;
+    let opts = vec![options(setup); n];
+    let launch = |i: usize, slot: usize| (i + slot * n) as f64 * setup.launch_interval_s;
+    let build = |i: usize, o: FlightOption| {
+        let s = place(
+            &timed[i][usize::from(o.reversed)],
+            o.layer,
+            setup.layers[o.layer],
+            launch(i, o.launch_slot),
+        );
+        Ok(s.track())
+    };
+    let (_, mut dec) =
+        deconflict::resolve(&opts, &setup.traffic, setup.separation, build).map_err(FleetError)?;
+    let schedules: Vec<Schedule> = dec
+        .resolutions
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let o = r.chosen;
+            place(
+                &timed[i][usize::from(o.reversed)],
+                o.layer,
+                setup.layers[o.layer],
+                launch(i, o.launch_slot),
+            )
+        })
+        .collect();
+    // Report real vehicle ids.
+    let real = |i: usize| vehicles.get(i).copied().unwrap_or(i);
+    for r in &mut dec.resolutions {
+        r.vehicle = real(r.vehicle);
+        for c in &mut r.conflicts {
+            remap(c, &real);
+        }
+    }
+    for c in &mut dec.unresolved {
+        remap(c, &real);
+    }
+    Ok(FleetPlan {
+        vehicles: vehicles.to_vec(),
+        schedules,
+        deconfliction: dec,
+    })
+}
+
+fn remap(c: &mut deconflict::Conflict, real: &impl Fn(usize) -> usize) {
+    c.vehicle = real(c.vehicle);
+    if let deconflict::Other::Vehicle { index } = &mut c.with {
+        *index = real(*index);
+    }
+}
+
+/// The contingency plans: for each vehicle, the survivors' re-allocated, timed, deconflicted
+/// schedules.
+pub fn contingencies<R: Router + Sync>(
+    setup: &FleetSetup<'_>,
+    router: &R,
+    tours: &[Vec<NodeId>],
+    improve_rounds: usize,
+) -> Result<Vec<ContingencyPlan>, FleetError> {
+    let m = tours.len();
+    if m < 2 {
+        return Ok(vec![]);
+    }
+    let tours_us: Vec<Vec<usize>> = tours
+        .iter()
+        .map(|t| t.iter().map(|&n| n as usize).collect())
+        .collect();
+    let cost = |a: usize, b: usize| {
+        if a == b {
+            0.0
+        } else {
+            router.time(a as NodeId, b as NodeId)
+        }
+    };
+    let mut out = Vec::with_capacity(m);
+    for lost in 0..m {
+        let survivors =
+            contingency::reallocate(setup.base as usize, &tours_us, lost, &cost, improve_rounds);
+        let vehicles: Vec<usize> = survivors.iter().map(|(k, _)| *k).collect();
+        let new_tours: Vec<Vec<NodeId>> = survivors
+            .into_iter()
+            .map(|(_, t)| t.into_iter().map(|x| x as NodeId).collect())
+            .collect();
+        let fleet = schedule_fleet(setup, router, &vehicles, &new_tours)?;
+        out.push(ContingencyPlan { lost, fleet });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::roadmap::{Edge, Node};
+
+    /// A `w × h` grid roadmap with `step` spacing, clearance 10 m everywhere.
+    pub(crate) fn grid(w: usize, h: usize, step: f64) -> Roadmap {
+        let mut nodes = Vec::new();
+        for j in 0..h {
+            for i in 0..w {
+                nodes.push(Node {
+                    pos: [i as f64 * step, j as f64 * step],
+                    clearance: 10.0,
+                });
+            }
+        }
+        let mut edges = Vec::new();
+        let id = |i: usize, j: usize| (j * w + i) as NodeId;
+        for j in 0..h {
+            for i in 0..w {
+                let mut add = |a: NodeId, b: NodeId| {
+                    let (pa, pb) = (nodes[a as usize].pos, nodes[b as usize].pos);
+                    edges.push(Edge {
+                        a,
+                        b,
+                        polyline: vec![pa, pb],
+                        length: step,
+                        clearance: 10.0,
+                    });
+                };
+                if i + 1 < w {
+                    add(id(i, j), id(i + 1, j));
+                }
+                if j + 1 < h {
+                    add(id(i, j), id(i, j + 1));
+                }
+            }
+        }
+        Roadmap::new(nodes, edges)
+    }
+
+    /// Plain Dijkstra by length with path recovery (test router).
+    pub(crate) struct LengthRouter<'a>(pub &'a Roadmap);
+
+    impl LengthRouter<'_> {
+        fn search(&self, from: NodeId, to: NodeId) -> Option<(f64, RoadPath)> {
+            use std::cmp::Reverse;
+            use std::collections::BinaryHeap;
+            let r = self.0;
+            let n = r.nodes.len();
+            let mut dist = vec![f64::INFINITY; n];
+            let mut prev: Vec<Option<(NodeId, u32)>> = vec![None; n];
+            let mut heap = BinaryHeap::new();
+            dist[from as usize] = 0.0;
+            heap.push(Reverse(((0.0f64).to_bits(), from)));
+            while let Some(Reverse((bits, u))) = heap.pop() {
+                let d = f64::from_bits(bits);
+                if d > dist[u as usize] {
+                    continue;
+                }
+                if u == to {
+                    break;
+                }
+                for &(e, v) in &r.adjacency[u as usize] {
+                    let nd = d + r.edges[e as usize].length;
+                    if nd < dist[v as usize] {
+                        dist[v as usize] = nd;
+                        prev[v as usize] = Some((u, e));
+                        heap.push(Reverse((nd.to_bits(), v)));
+                    }
+                }
+            }
+            if !dist[to as usize].is_finite() {
+                return None;
+            }
+            let mut nodes = vec![to];
+            let mut edges = vec![];
+            let mut cur = to;
+            while let Some((p, e)) = prev[cur as usize] {
+                nodes.push(p);
+                edges.push(e);
+                cur = p;
+                if cur == from {
+                    break;
+                }
+            }
+            nodes.reverse();
+            edges.reverse();
+            Some((dist[to as usize], RoadPath { nodes, edges }))
+        }
+    }
+
+    impl Router for LengthRouter<'_> {
+        fn path(&self, from: NodeId, to: NodeId) -> Option<RoadPath> {
+            self.search(from, to).map(|x| x.1)
+        }
+        fn time(&self, from: NodeId, to: NodeId) -> f64 {
+            self.search(from, to).map_or(f64::INFINITY, |x| x.0 / 8.0)
+        }
+    }
+
+    pub(crate) fn setup<'a>(r: &'a Roadmap, p: &'a VehicleProfile, base: NodeId) -> FleetSetup<'a> {
+        FleetSetup {
+            roadmap: r,
+            base,
+            profile: p,
+            wind: Wind::CALM,
+            layers: deconflict::altitude_layers(25.0, 50.0, 30.0, 10.0),
+            separation: Separation {
+                horizontal_m: 15.5,
+                vertical_m: 10.0,
+            },
+            launch_interval_s: 3.5,
+            launch_slots: 2,
+            simplify_tolerance_m: 0.5,
+            half_width_extra_m: 7.75,
+            traffic: vec![],
+        }
+    }
+
+    /// Quadrant tours on a 7 × 7 grid from the centre node.
+    pub(crate) fn quadrant_tours() -> (Roadmap, NodeId, Vec<Vec<NodeId>>) {
+        let r = grid(7, 7, 60.0);
+        let base = (3 * 7 + 3) as NodeId;
+        let mut tours = vec![Vec::new(); 4];
+        for j in 0..7 {
+            for i in 0..7 {
+                let n = (j * 7 + i) as NodeId;
+                if n == base {
+                    continue;
+                }
+                let q = usize::from(i > 3 || (i == 3 && j > 3))
+                    + 2 * usize::from(j > 3 || (j == 3 && i < 3));
+                tours[q].push(n);
+            }
+        }
+        (r, base, tours)
+    }
+
+    #[test]
+    fn quadrant_fleet_is_deconflicted_and_every_target_visited_once() {
+        let (r, base, tours) = quadrant_tours();
+        let p = VehicleProfile::fixed_wing();
+        let s = setup(&r, &p, base);
+        let router = LengthRouter(&r);
+        let fp = schedule_fleet(&s, &router, &[0, 1, 2, 3], &tours).unwrap();
+        assert!(
+            fp.deconfliction.unresolved.is_empty(),
+            "{:?}",
+            fp.deconfliction.unresolved
+        );
+        let tracks: Vec<_> = fp.schedules.iter().map(Schedule::track).collect();
+        assert!(deconflict::all_conflicts(&tracks, &[], s.separation).is_empty());
+        let mut seen: Vec<NodeId> = fp.schedules.iter().flat_map(|s| s.visits.clone()).collect();
+        seen.sort_unstable();
+        assert_eq!(seen.len(), 48);
+        seen.dedup();
+        assert_eq!(seen.len(), 48);
+        for sc in &fp.schedules {
+            // The route passes through each target it claims and starts and ends at the base.
+            let nodes: Vec<NodeId> = sc.waypoints.iter().filter_map(|w| w.node).collect();
+            assert!(sc.visits.iter().all(|v| nodes.contains(v)));
+            assert_eq!(sc.waypoints.first().unwrap().node, Some(base));
+            assert_eq!(sc.waypoints.last().unwrap().node, Some(base));
+            assert!(sc.waypoints.windows(2).all(|w| w[1].t > w[0].t));
+        }
+        // Launches are staggered.
+        assert!(fp.schedules[1].launch_t > fp.schedules[0].launch_t);
+    }
+
+    #[test]
+    fn contingencies_cover_every_loss_and_are_deconflicted() {
+        let (r, base, tours) = quadrant_tours();
+        let p = VehicleProfile::fixed_wing();
+        let s = setup(&r, &p, base);
+        let router = LengthRouter(&r);
+        let cs = contingencies(&s, &router, &tours, 200).unwrap();
+        assert_eq!(cs.len(), 4);
+        for c in &cs {
+            assert!(!c.fleet.vehicles.contains(&c.lost));
+            let mut seen: Vec<NodeId> = c
+                .fleet
+                .schedules
+                .iter()
+                .flat_map(|s| s.visits.clone())
+                .collect();
+            seen.sort_unstable();
+            seen.dedup();
+            assert_eq!(seen.len(), 48, "loss of {}", c.lost);
+            assert!(c.fleet.deconfliction.unresolved.is_empty());
+        }
+    }
+}
