@@ -348,6 +348,24 @@ pub fn build_blob(
     })
 }
 
+/// The core's profile from the planner's.
+pub fn core_profile(p: &crate::timing::profile::VehicleProfile) -> VehicleProfile {
+    let (tau_x, tau_v) = (p.tau_x as f32, p.tau_v as f32);
+    VehicleProfile {
+        vmin: p.vmin as f32,
+        vmax: p.vmax as f32,
+        amax: p.amax as f32,
+        tau_x,
+        tau_v,
+        period: p.period as f32,
+        alt_min: p.altitude_min as f32,
+        alt_max: p.altitude_max as f32,
+        alt_nominal: p.altitude_normal as f32,
+        hover: p.vmin == 0.0,
+        damping: sortie_core::tracker::critical_damping(tau_x, tau_v),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

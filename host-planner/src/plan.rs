@@ -6,6 +6,7 @@
 //! stage times are kept out of the report, in `timings.json`.
 
 pub mod fleet;
+pub mod fly;
 pub mod output;
 pub mod report;
 

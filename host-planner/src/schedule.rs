@@ -110,6 +110,86 @@ where
     g
 }
 
+/// How U-turns are flown by a vehicle that cannot stop (fixed-wing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UTurnLoops {
+    /// A node is a U-turn when the path turns by more than `180° − this` (radians).
+    pub max_alpha: f64,
+    /// Size `a` of the loop (it reaches `2a` from the node), at most this, metres.
+    pub size_max_m: f64,
+    /// Smallest usable loop size, metres; a tighter node keeps its bare U-turn (counted).
+    pub size_min_m: f64,
+    /// Room kept between the loop and the node's clearance circle, metres.
+    pub margin_m: f64,
+}
+
+/// Replaces each U-turn at a node by a small loop inside the node's clearance disk (every point
+/// of that disk is free space): from the node `N` heading `d` with left normal `n`, the loop flies
+/// `N + a(d + n)`, `N + 2a·n`, back to `N`, then out along the reversed edge — four turns of at
+/// most 90° instead of one of 180°, which a vehicle with a minimum speed cannot fly on the spot.
+/// Returns the number of U-turns too tight for a loop (left as they are).
+pub fn insert_uturn_loops(
+    g: &mut PathGeometry,
+    roadmap: &Roadmap,
+    loops: UTurnLoops,
+    vmin: f64,
+) -> usize {
+    let mut tight = 0;
+    let mut out = PathGeometry::default();
+    let n = g.points.len();
+    for i in 0..n {
+        out.points.push(g.points[i]);
+        out.caps.push(g.caps[i]);
+        out.node.push(g.node[i]);
+        let next_seg = |o: &mut PathGeometry, clearance: f64, deviation: f64| {
+            o.leg_clearance.push(clearance);
+            o.leg_deviation.push(deviation);
+        };
+        if i == 0 || i + 1 >= n {
+            if i + 1 < n {
+                next_seg(&mut out, g.leg_clearance[i], g.leg_deviation[i]);
+            }
+            continue;
+        }
+        let (p, q, r) = (g.points[i - 1], g.points[i], g.points[i + 1]);
+        let (ux, uy) = (q[0] - p[0], q[1] - p[1]);
+        let (vx, vy) = (r[0] - q[0], r[1] - q[1]);
+        let (lu, lv) = (ux.hypot(uy), vx.hypot(vy));
+        let is_uturn = lu > 0.0 && lv > 0.0 && {
+            let cos = ((ux * vx + uy * vy) / (lu * lv)).clamp(-1.0, 1.0);
+            // Heading change > 180° − max_alpha.
+            cos.acos() > std::f64::consts::PI - loops.max_alpha
+        };
+        let node = g.node[i];
+        if !is_uturn || node.is_none() {
+            next_seg(&mut out, g.leg_clearance[i], g.leg_deviation[i]);
+            continue;
+        }
+        let c = node.map_or(0.0, |nd| roadmap.nodes[nd as usize].clearance);
+        let a = loops.size_max_m.min(0.5 * (c - loops.margin_m));
+        if a < loops.size_min_m {
+            tight += 1;
+            next_seg(&mut out, g.leg_clearance[i], g.leg_deviation[i]);
+            continue;
+        }
+        let (dx, dy) = (ux / lu, uy / lu);
+        let (nx, ny) = (-dy, dx);
+        let p1 = [q[0] + a * (dx + nx), q[1] + a * (dy + ny)];
+        let p2 = [q[0] + 2.0 * a * nx, q[1] + 2.0 * a * ny];
+        let loop_clearance = c - 2.0 * a;
+        for pt in [p1, p2, q] {
+            next_seg(&mut out, loop_clearance, 0.0);
+            out.points.push(pt);
+            out.caps.push(vmin);
+            out.node.push(None);
+        }
+        // The copy of N is where the original outgoing segment starts.
+        next_seg(&mut out, g.leg_clearance[i], g.leg_deviation[i]);
+    }
+    *g = out;
+    tight
+}
+
 /// Thins interior polyline vertices (no node, no cap) with a per-edge tolerance of
 /// `min(max_tolerance, clearance / 2)`; drops zero-length segments.
 pub fn simplify(g: &PathGeometry, max_tolerance: f64) -> PathGeometry {
@@ -206,9 +286,11 @@ pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (p[0] - a[0] - s * dx).hypot(p[1] - a[1] - s * dy)
 }
 
-/// Time, speed and cumulative energy at one vertex, from the speed profile.
+/// One sample of the speed profile: between two samples the acceleration is constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VertexTiming {
+pub struct ProfileSample {
+    /// Distance along the path, m.
+    pub s: f64,
     /// Time since launch, s.
     pub t: f64,
     /// Ground speed, m/s.
@@ -287,51 +369,87 @@ pub struct TimingSpec {
     pub half_width_extra_m: f64,
 }
 
-/// Builds the schedule from a (simplified) geometry and the speed profile at its vertices.
+/// Builds the schedule from a (simplified) geometry and its speed profile. Every profile sample
+/// becomes a waypoint (path vertices and the points where the acceleration changes), so each leg
+/// has a constant acceleration and the onboard reference (start speed + constant acceleration
+/// per leg) reproduces the profile. `vertex_samples[i]` is the sample at path vertex `i`.
 pub fn build(
     g: &PathGeometry,
-    timing: &[VertexTiming],
+    samples: &[ProfileSample],
+    vertex_samples: &[usize],
     visits: Vec<NodeId>,
     spec: TimingSpec,
 ) -> Result<Schedule, String> {
-    if g.points.len() < 2 || timing.len() != g.points.len() {
+    let nv = g.points.len();
+    if nv < 2 || vertex_samples.len() != nv || samples.is_empty() {
         return Err(format!(
-            "vehicle {}: path of {} vertices with {} timings",
+            "vehicle {}: path of {nv} vertices with {} vertex samples",
             spec.vehicle + 1,
-            g.points.len(),
-            timing.len()
+            vertex_samples.len()
         ));
     }
-    let mut waypoints: Vec<TimedWaypoint> = Vec::with_capacity(g.points.len());
-    let mut length = 0.0;
-    for (i, p) in g.points.iter().enumerate() {
-        let half_width = if i + 1 < g.points.len() {
-            (g.leg_clearance[i] - g.leg_deviation[i]).max(0.0) + spec.half_width_extra_m
-        } else {
-            g.leg_clearance[i - 1] + spec.half_width_extra_m
-        };
-        if i > 0 {
-            let q = g.points[i - 1];
-            length += (p[0] - q[0]).hypot(p[1] - q[1]);
-        }
-        let t = spec.launch_t + timing[i].t;
-        if let Some(prev) = waypoints.last()
-            && t <= prev.t
-        {
-            return Err(format!(
-                "vehicle {}: waypoint {i} time {t} s does not increase",
-                spec.vehicle + 1
-            ));
-        }
-        waypoints.push(TimedWaypoint {
-            pos: [p[0], p[1], spec.altitude_m],
-            t,
-            speed: timing[i].v,
-            half_width,
-            node: g.node[i],
-        });
+    let mut cum = vec![0.0; nv];
+    for i in 1..nv {
+        let (p, q) = (g.points[i - 1], g.points[i]);
+        cum[i] = cum[i - 1] + (q[0] - p[0]).hypot(q[1] - p[1]);
     }
-    let last = timing[timing.len() - 1];
+    let half = |seg: usize| {
+        let seg = seg.min(nv - 2);
+        (g.leg_clearance[seg] - g.leg_deviation[seg]).max(0.0) + spec.half_width_extra_m
+    };
+    let mut waypoints: Vec<TimedWaypoint> = Vec::with_capacity(samples.len());
+    let mut seg = 0usize;
+    for (k, smp) in samples.iter().enumerate() {
+        // The segment this sample lies on: the last vertex whose sample index is ≤ k.
+        while seg + 1 < nv && vertex_samples[seg + 1] <= k {
+            seg += 1;
+        }
+        let at_vertex = vertex_samples[seg] == k;
+        let pos = if at_vertex || seg + 1 >= nv {
+            g.points[seg]
+        } else {
+            let (p, q) = (g.points[seg], g.points[seg + 1]);
+            let l = cum[seg + 1] - cum[seg];
+            let f = if l > 0.0 {
+                ((smp.s - cum[seg]) / l).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])]
+        };
+        let t = spec.launch_t + smp.t;
+        let wp = TimedWaypoint {
+            pos: [pos[0], pos[1], spec.altitude_m],
+            t,
+            speed: smp.v,
+            half_width: half(seg),
+            node: if at_vertex { g.node[seg] } else { None },
+        };
+        match waypoints.last_mut() {
+            // Samples closer than 1 ms (e.g. a phase ending exactly at a vertex) merge into one
+            // waypoint; a vertex keeps its node marker.
+            Some(prev) if t - prev.t < 1e-3 => {
+                if wp.node.is_some() {
+                    prev.node = wp.node;
+                    prev.pos = wp.pos;
+                }
+            }
+            _ => waypoints.push(wp),
+        }
+    }
+    if waypoints.len() < 2 {
+        return Err(format!(
+            "vehicle {}: the route has no duration",
+            spec.vehicle + 1
+        ));
+    }
+    // The last waypoint is the end of the path.
+    if let Some(last) = waypoints.last_mut() {
+        last.node = g.node[nv - 1];
+        let p = g.points[nv - 1];
+        last.pos = [p[0], p[1], spec.altitude_m];
+    }
+    let last = samples[samples.len() - 1];
     Ok(Schedule {
         vehicle: spec.vehicle,
         reversed: spec.reversed,
@@ -340,8 +458,8 @@ pub fn build(
         launch_t: spec.launch_t,
         visits,
         waypoints,
-        tour_time_s: last.t - timing[0].t,
-        length_m: length,
+        tour_time_s: last.t - samples[0].t,
+        length_m: cum[nv - 1],
         energy_j: last.e,
     })
 }
@@ -426,24 +544,25 @@ mod tests {
     }
 
     #[test]
-    fn schedule_times_are_offset_by_launch_and_must_increase() {
+    fn schedule_times_are_offset_by_launch_and_phase_points_become_waypoints() {
         let r = map();
         let p = RoadPath {
             nodes: vec![2, 1],
             edges: vec![1],
         };
         let g = path_geometry(&r, &p, |_| 5.0);
-        let timing = [
-            VertexTiming {
-                t: 0.0,
-                v: 0.0,
-                e: 0.0,
-            },
-            VertexTiming {
-                t: 6.0,
-                v: 0.0,
-                e: 100.0,
-            },
+        // 50 m: accelerate 0→10 over 5 m (1 s), cruise 40 m (4 s), brake over 5 m (1 s).
+        let smp = |s, t, v| ProfileSample {
+            s,
+            t,
+            v,
+            e: t * 10.0,
+        };
+        let samples = [
+            smp(0.0, 0.0, 0.0),
+            smp(5.0, 1.0, 10.0),
+            smp(45.0, 5.0, 10.0),
+            smp(50.0, 6.0, 0.0),
         ];
         let spec = TimingSpec {
             vehicle: 0,
@@ -453,12 +572,15 @@ mod tests {
             launch_t: 4.0,
             half_width_extra_m: 7.75,
         };
-        let s = build(&g, &timing, vec![1], spec).unwrap();
-        assert_eq!(s.waypoints[1].t, 10.0);
+        let s = build(&g, &samples, &[0, 3], vec![1], spec).unwrap();
+        assert_eq!(s.waypoints.len(), 4);
+        assert_eq!(s.waypoints[1].pos, [100.0, 45.0, 30.0]);
+        assert_eq!(s.waypoints[1].node, None);
+        assert_eq!(s.waypoints[3].t, 10.0);
+        assert_eq!(s.waypoints[3].node, Some(1));
         assert_eq!(s.waypoints[0].half_width, 13.75);
         assert_eq!(s.length_m, 50.0);
-        assert_eq!(s.track().points[1].pos, [100.0, 0.0, 30.0]);
-        let bad = [timing[0], timing[0]];
-        assert!(build(&g, &bad, vec![], spec).is_err());
+        assert_eq!(s.track().points[3].pos, [100.0, 0.0, 30.0]);
+        assert!(build(&g, &samples, &[0], vec![], spec).is_err());
     }
 }

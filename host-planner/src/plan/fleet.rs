@@ -15,7 +15,7 @@ use serde::Serialize;
 use crate::contingency;
 use crate::deconflict::{self, Deconfliction, FixedTrack, FlightOption, Separation};
 use crate::roadmap::{NodeId, Roadmap};
-use crate::schedule::{self, RoadPath, Schedule, TimingSpec, VertexTiming};
+use crate::schedule::{self, ProfileSample, RoadPath, Schedule, TimingSpec};
 use crate::timing::profile::VehicleProfile;
 use crate::timing::speed_profile::SpeedProfile;
 use crate::timing::wind::Wind;
@@ -53,7 +53,18 @@ pub struct FleetSetup<'a> {
     pub half_width_extra_m: f64,
     /// Known traffic.
     pub traffic: Vec<FixedTrack>,
+    /// How a fixed-wing vehicle flies U-turns.
+    pub uturn: schedule::UTurnLoops,
 }
+
+/// The default U-turn loops: for turns sharper than 135°, loops of up to 5 m (reaching 10 m from
+/// the node), at least 1.5 m, 3 m inside the node's clearance.
+pub const UTURN_LOOPS: schedule::UTurnLoops = schedule::UTurnLoops {
+    max_alpha: std::f64::consts::FRAC_PI_4,
+    size_max_m: 5.0,
+    size_min_m: 1.5,
+    margin_m: 3.0,
+};
 
 /// A failure of the fleet stage.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -142,12 +153,18 @@ pub fn time_tour<R: Router>(
             p.vmin
         }
     });
+    let mut g = g;
+    if !p.hover_capable() {
+        schedule::insert_uturn_loops(&mut g, setup.roadmap, setup.uturn, p.vmin);
+    }
     let g = schedule::simplify(&g, setup.simplify_tolerance_m);
     let sp = SpeedProfile::compute(&g.points, &g.caps, p, &setup.wind, p.v0, 0.0)
         .map_err(|e| FleetError(format!("vehicle {}: speed profile: {e}", vehicle + 1)))?;
-    let timing: Vec<VertexTiming> = sp
-        .at_vertices()
-        .map(|s| VertexTiming {
+    let samples: Vec<ProfileSample> = sp
+        .samples
+        .iter()
+        .map(|s| ProfileSample {
+            s: s.s,
             t: s.t,
             v: s.v,
             e: s.e,
@@ -160,7 +177,8 @@ pub fn time_tour<R: Router>(
     };
     schedule::build(
         &g,
-        &timing,
+        &samples,
+        &sp.vertex_samples,
         visits,
         TimingSpec {
             vehicle,
@@ -423,16 +441,17 @@ pub(crate) mod tests {
             base,
             profile: p,
             wind: Wind::CALM,
-            layers: deconflict::altitude_layers(25.0, 50.0, 30.0, 10.0),
+            layers: deconflict::altitude_layers(25.0, 50.0, 30.0, 20.0),
             separation: Separation {
                 horizontal_m: 15.5,
-                vertical_m: 10.0,
+                vertical_m: 20.0,
             },
             launch_interval_s: 3.5,
             launch_slots: 2,
             simplify_tolerance_m: 0.5,
             half_width_extra_m: 7.75,
             traffic: vec![],
+            uturn: UTURN_LOOPS,
         }
     }
 

@@ -1,0 +1,187 @@
+//! Flying a plan in the simulation harness at the error budget's levels: GPS error with the
+//! budget's CEP (`e_gps`), the paper's persistent gust (`a_w`), and the map error `e_map` as the
+//! true obstacles lying up to `e_map` closer than mapped: a run collides when the clearance to the
+//! mapped (unbuffered) obstacles drops below `e_map` — the distance to an obstacle grown by
+//! `e_map` in every direction, the worst case of a map shifted by `e_map`.
+//!
+//! A loss of separation is two airborne vehicles closer (3D) than the onboard separation minimum
+//! written in the blobs.
+
+use serde::Serialize;
+use sortie_sim::{Campaign, Fleet, GustConfig, Obstacle, SimConfig, World, WorldOptions};
+
+/// Settings of a simulation campaign over a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FlyOptions {
+    /// Runs.
+    pub runs: u64,
+    /// Base seed.
+    pub seed: u64,
+    /// GPS CEP, m.
+    pub gps_cep_m: f64,
+    /// Gust acceleration, m/s² (0: none).
+    pub gust_accel: f64,
+    /// Map error, m.
+    pub e_map_m: f64,
+    /// Separation minimum, m.
+    pub separation_m: f64,
+}
+
+/// The verdict of a campaign.
+#[derive(Debug, Clone, Serialize)]
+pub struct FlyVerdict {
+    /// Settings used.
+    pub options: FlyOptions,
+    /// Runs where a vehicle came closer than `e_map` to a mapped obstacle (or touched one).
+    pub collision_runs: usize,
+    /// Runs where two vehicles came closer than the separation minimum.
+    pub separation_loss_runs: usize,
+    /// Runs where some vehicle did not finish its route.
+    pub incomplete_runs: usize,
+    /// Smallest clearance to the mapped obstacles over all runs, m.
+    pub min_clearance_m: f64,
+    /// Smallest separation over all runs, m.
+    pub min_separation_m: Option<f64>,
+    /// Largest cross-track error over all runs, m.
+    pub max_cross_track_m: f64,
+    /// Vehicle-steps simulated.
+    pub vehicle_steps: u64,
+    /// The whole campaign (per-run summaries and statistics).
+    pub campaign: Campaign,
+}
+
+/// The true world: the mapped obstacles (outer rings and holes as separate rings are not needed
+/// for clearance; outer rings suffice for buildings), ENU metres.
+pub fn world(obstacles: &[Vec<[f64; 2]>]) -> Result<World, String> {
+    let obs: Vec<Obstacle> = obstacles
+        .iter()
+        .filter(|r| r.len() >= 3)
+        .map(|r| Obstacle::polygon(r.clone()))
+        .collect();
+    World::new(obs, WorldOptions::default()).map_err(|e| e.to_string())
+}
+
+/// Flies `blobs` over `world` `options.runs` times in parallel.
+pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
+    let cfg0 = SimConfig::default();
+    let fleet = Fleet::from_blobs(blobs, cfg0.cross_track_cap).map_err(|e| e.to_string())?;
+    let mut cfg = SimConfig {
+        seed: options.seed,
+        ..cfg0
+    };
+    cfg.gps.cep = options.gps_cep_m;
+    cfg.wind.gust = (options.gust_accel > 0.0).then_some(GustConfig {
+        accel: options.gust_accel,
+        ..GustConfig::PAPER
+    });
+    let campaign = sortie_sim::monte_carlo(&fleet, world, &cfg, options.runs, options.seed);
+    let collision_runs = campaign
+        .runs
+        .iter()
+        .filter(|r| r.touched || r.min_clearance < options.e_map_m)
+        .count();
+    let separation_loss_runs = campaign
+        .runs
+        .iter()
+        .filter(|r| r.min_separation.is_some_and(|s| s < options.separation_m))
+        .count();
+    let min_clearance_m = campaign
+        .runs
+        .iter()
+        .map(|r| r.min_clearance)
+        .fold(f64::INFINITY, f64::min);
+    let min_separation_m = campaign
+        .runs
+        .iter()
+        .filter_map(|r| r.min_separation)
+        .reduce(f64::min);
+    let max_cross_track_m = campaign
+        .runs
+        .iter()
+        .map(|r| r.max_cross_track)
+        .fold(0.0, f64::max);
+    Ok(FlyVerdict {
+        options,
+        collision_runs,
+        separation_loss_runs,
+        incomplete_runs: campaign.incomplete_runs,
+        min_clearance_m,
+        min_separation_m,
+        max_cross_track_m,
+        vehicle_steps: campaign.vehicle_steps,
+        campaign,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::{FleetContext, build_blob, core_profile};
+    use crate::plan::fleet::{schedule_fleet, tests as ft};
+    use crate::timing::profile::VehicleProfile;
+    use sortie_core::mission::{ErrorBudget, FailsafeConfig, GeoOrigin};
+
+    #[test]
+    fn quadrant_fleet_flies_without_collision_or_separation_loss() {
+        let (r, base, tours) = ft::quadrant_tours();
+        let p = VehicleProfile::fixed_wing();
+        let setup = ft::setup(&r, &p, base);
+        let router = ft::LengthRouter(&r);
+        let fp = schedule_fleet(&setup, &router, &[0, 1, 2, 3], &tours).unwrap();
+        let ctx = FleetContext {
+            origin: GeoOrigin {
+                lat_e7: 500_000_000,
+                lon_e7: 140_000_000,
+                alt_m: 0.0,
+            },
+            profile: core_profile(&p),
+            budget: ErrorBudget {
+                e_map: 6.0,
+                e_pos: 4.0,
+                e_wind: 3.75,
+                et1: 13.75,
+            },
+            layers: &setup.layers,
+            roadmap: &r,
+            base,
+            failsafe: FailsafeConfig {
+                separation: 8.0,
+                ..FailsafeConfig::default()
+            },
+        };
+        let blobs: Vec<Vec<u8>> = (0..4)
+            .map(|k| build_blob(&ctx, &fp.schedules, k, &[]).unwrap().bytes)
+            .collect();
+        // One 12 m square building in the middle of every grid cell: 23.75 m from the edges,
+        // i.e. et1 (13.75) + the edges' stated clearance (10).
+        let mut obstacles = Vec::new();
+        for j in 0..6 {
+            for i in 0..6 {
+                let (cx, cy) = (30.0 + 60.0 * i as f64, 30.0 + 60.0 * j as f64);
+                obstacles.push(vec![
+                    [cx - 6.25, cy - 6.25],
+                    [cx + 6.25, cy - 6.25],
+                    [cx + 6.25, cy + 6.25],
+                    [cx - 6.25, cy + 6.25],
+                ]);
+            }
+        }
+        let w = world(&obstacles).unwrap();
+        let v = fly(
+            blobs,
+            &w,
+            FlyOptions {
+                runs: 8,
+                seed: 1,
+                gps_cep_m: 2.0,
+                gust_accel: 0.1,
+                e_map_m: 6.0,
+                separation_m: 8.0,
+            },
+        )
+        .unwrap();
+        assert_eq!(v.collision_runs, 0, "min clearance {}", v.min_clearance_m);
+        assert_eq!(v.separation_loss_runs, 0, "{:?}", v.min_separation_m);
+        assert_eq!(v.incomplete_runs, 0);
+    }
+}
