@@ -46,7 +46,7 @@ impl Default for PlanParams {
     fn default() -> Self {
         PlanParams {
             separation_m: None,
-            vertical_separation_m: 10.0,
+            vertical_separation_m: 20.0,
             launch_interval_s: None,
             launch_slots: 3,
             traffic_buffer_m: 30.0,
