@@ -8,7 +8,10 @@
 pub mod fleet;
 pub mod fly;
 pub mod output;
+mod pipeline;
 pub mod report;
+
+pub use pipeline::{Division, Objective, Plan, PlanError, PlanInputs, plan};
 
 use serde::{Deserialize, Serialize};
 
@@ -29,8 +32,13 @@ pub struct PlanParams {
     pub launch_slots: usize,
     /// Horizontal buffer around known traffic when the traffic file gives none, m.
     pub traffic_buffer_m: f64,
-    /// Wall-clock budget of the tour solver, s.
+    /// Wall-clock cap of the tour solver, s (a safety limit: the deterministic budget is
+    /// `solver_iterations`, so the same seed gives the same tours on any machine unless the
+    /// cap is hit).
     pub solver_time_s: f64,
+    /// Iterations of the min-max search per run (it also stops after half as many without
+    /// improvement).
+    pub solver_iterations: u64,
     /// Largest polyline simplification of the routes, m (never above half an edge's clearance).
     pub simplify_tolerance_m: f64,
     /// Precompute the loss-of-one-vehicle contingencies.
@@ -50,7 +58,8 @@ impl Default for PlanParams {
             launch_interval_s: None,
             launch_slots: 3,
             traffic_buffer_m: 30.0,
-            solver_time_s: 1.0,
+            solver_time_s: 30.0,
+            solver_iterations: 400,
             simplify_tolerance_m: 0.5,
             contingencies: true,
             improve_rounds: 2000,
