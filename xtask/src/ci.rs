@@ -64,15 +64,16 @@ pub fn run() -> Result<()> {
         ]),
     )?;
     // The firmware's own checks (firmware engineer): the ELF of the build above (empty blob),
-    // then the firmware in the loop, which rebuilds with a mission blob, repeats both checks on
-    // that ELF, adds the measured stack to the RAM figure and flies it in QEMU.
+    // then the firmware in the loop on a real plan, which rebuilds with vehicle 1's blob of
+    // `sortie plan`, repeats both checks on that ELF, adds the measured stack to the RAM figure
+    // and flies it in QEMU against the pure-host simulation.
     let elf = crate::firmware::elf_path();
     eprintln!("\n=== firmware: no panic paths ===");
     crate::firmware::panic_check_task(&elf)?;
     eprintln!("\n=== firmware: RAM and flash budgets ===");
     crate::firmware::size_check(&elf, None)?;
     eprintln!("\n=== firmware in the loop (QEMU mps2-an386) ===");
-    crate::firmware::test(&[])?;
+    crate::firmware::ci_flight()?;
     eprintln!("xtask ci: all steps passed");
     Ok(())
 }

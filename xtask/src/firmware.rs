@@ -322,6 +322,22 @@ fn percentile(sorted: &[Duration], q: f64) -> Duration {
     sorted[i.min(sorted.len() - 1)]
 }
 
+/// Map whose plan the CI flies in the loop (81 buildings; vehicle 1 of 4 flies ≈ 210 s).
+pub const CI_MAP: &str = "data/maps/leeds-campus.geojson";
+
+/// The CI's firmware-in-the-loop run: vehicle 1 of `sortie plan` over [`CI_MAP`], 4 vehicles.
+pub fn ci_flight() -> Result<()> {
+    let map = workspace_root().join(CI_MAP);
+    test(&[
+        "--plan".into(),
+        map.to_string_lossy().into_owned(),
+        "--vehicles".into(),
+        "4".into(),
+        "--seed".into(),
+        "1".into(),
+    ])
+}
+
 /// `cargo xtask firmware-test`.
 pub fn test(args: &[String]) -> Result<()> {
     let o = TestOptions::parse(args)?;

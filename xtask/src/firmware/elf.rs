@@ -19,8 +19,9 @@ const RAM_ORIGIN: u64 = 0x2000_0000;
 /// Symbol-name fragments of the functions through which Rust code panics. The mangled names
 /// contain the identifiers verbatim, so a substring test finds them.
 const PANIC_ENTRY_POINTS: &[&str] = &[
-    "panicking",
-    "panic_bounds_check",
+    // core::panicking::*, panic_bounds_check, panic_fmt, panic_const_*, panic_nounwind,
+    // cell::panic_already_borrowed, ... and any crate's own `panic` helpers.
+    "panic",
     "unwrap_failed",
     "expect_failed",
     "slice_index_fail",
@@ -31,8 +32,6 @@ const PANIC_ENTRY_POINTS: &[&str] = &[
     "str_index_overflow_fail",
     "slice_error_fail",
     "assert_failed",
-    "panic_fmt",
-    "panic_const",
     "rust_begin_unwind",
 ];
 
