@@ -405,7 +405,19 @@ pub fn test(args: &[String]) -> Result<()> {
         ));
     }
     if !flown.completed() {
-        failures.push(format!("route not completed: {:?}", flown.final_state));
+        let tail: Vec<String> = flown
+            .texts
+            .iter()
+            .rev()
+            .take(8)
+            .rev()
+            .map(|(k, t)| format!("step {k}: {t}"))
+            .collect();
+        failures.push(format!(
+            "route not completed: {:?}; last status lines:\n    {}",
+            flown.final_state,
+            tail.join("\n    ")
+        ));
     }
     if flown.touched() {
         failures.push(format!(
