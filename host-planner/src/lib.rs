@@ -6,9 +6,15 @@
 
 pub mod budget;
 pub mod config;
+pub mod contingency;
+pub mod deconflict;
 pub mod export;
 pub mod map;
+pub mod mission;
 pub mod paths;
+pub mod plan;
 pub mod roadmap;
+pub mod schedule;
 pub mod timing;
 pub mod tours;
+pub mod traffic;

@@ -1,4 +1,7 @@
-//! Exports: GeoJSON layers and SVG figures (KML lives with the plan exports).
+//! Exports: GeoJSON layers and SVG figures (roadmap), KML and the plan's GeoJSON and figures.
 
 pub mod geojson;
+pub mod kml;
+pub mod plan_geojson;
+pub mod plan_svg;
 pub mod svg;
