@@ -366,7 +366,8 @@ pub fn fly(
         tau_v: f64::from(p.tau_v),
         hover: p.hover,
     };
-    let route = RouteGeometry::from_waypoints(&mission.route, config.cross_track_cap);
+    let route =
+        RouteGeometry::from_waypoints(&mission.route, crate::fleet::DEFAULT_CROSS_TRACK_CAP);
     let mut rng = vehicle_rng(config.seed, 0);
     let mut gps = GpsError::new(&config.gps, dt, &mut rng);
     let mut wind = WindState::new(&config.wind, dt, &mut rng);
@@ -656,7 +657,8 @@ mod tests {
             Duration::from_secs(60),
         )
         .unwrap();
-        let fleet = crate::Fleet::from_blobs(vec![blob], config.cross_track_cap).unwrap();
+        let fleet =
+            crate::Fleet::from_blobs(vec![blob], crate::fleet::DEFAULT_CROSS_TRACK_CAP).unwrap();
         let m = crate::run(&fleet, &world, &config);
         let v = &m.vehicles[0];
         assert!(v.completed && local.completed());

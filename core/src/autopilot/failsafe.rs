@@ -137,7 +137,9 @@ impl Autopilot {
         } else {
             let r = 1.25 * p.vmin * p.vmin / p.amax;
             let lap = core::f32::consts::TAU * r / p.vmin;
-            let into = libm::fmodf((t - since).max(0.0), lap);
+            // Floor-based remainder: libm's `fmodf` carries assertion panics into the firmware.
+            let held = (t - since).max(0.0);
+            let into = held - lap * libm::floorf(held / lap);
             into < p.period * 1.5
         };
         if aligned {
