@@ -30,6 +30,7 @@ const BENCHES: &[(&str, &str, &str)] = &[
     ("paths", "sortie-planner", "paths"),
     ("tsp", "sortie-planner", "tsp"),
     ("plan", "sortie-planner", "plan"),
+    ("regions", "sortie-planner", "regions"),
 ];
 
 fn bench(args: &[String]) -> Result<()> {
