@@ -402,6 +402,7 @@ mod tests {
             tour_time_s: 60.0,
             length_m: 261.8,
             energy_j: 1000.0,
+            tight_uturns: 0,
         }
     }
 

@@ -19,8 +19,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlanParams {
-    /// Horizontal separation between our vehicles, m. Default `2 · (e_pos + e_wind)`: each
-    /// vehicle may be off its schedule by its position error plus the wind allowance.
+    /// Horizontal separation between our vehicles, m. Default `2 · (e_pos + e_wind + vmax·τx)`:
+    /// each vehicle may be off its schedule by its position error, the wind allowance and the
+    /// tracker's lag at full speed.
     pub separation_m: Option<f64>,
     /// Vertical separation, m: vehicles on layers this far apart are separated. Also the
     /// spacing of the altitude layers inside the band (nominal first).
@@ -41,6 +42,11 @@ pub struct PlanParams {
     pub solver_iterations: u64,
     /// Largest polyline simplification of the routes, m (never above half an edge's clearance).
     pub simplify_tolerance_m: f64,
+    /// Fraction of `vmax` held in reserve when timing the schedules (a vehicle behind its
+    /// reference can only catch up if the reference is slower than the vehicle can fly).
+    pub speed_margin: f64,
+    /// Fraction of `amax` held in reserve when timing the schedules.
+    pub accel_margin: f64,
     /// Precompute the loss-of-one-vehicle contingencies.
     pub contingencies: bool,
     /// Improvement moves per re-allocated contingency tour.
@@ -58,11 +64,13 @@ impl Default for PlanParams {
             launch_interval_s: None,
             launch_slots: 3,
             traffic_buffer_m: 30.0,
-            solver_time_s: 30.0,
-            solver_iterations: 400,
+            solver_time_s: 10.0,
+            solver_iterations: 12,
             simplify_tolerance_m: 0.5,
+            speed_margin: 0.15,
+            accel_margin: 0.2,
             contingencies: true,
-            improve_rounds: 2000,
+            improve_rounds: 300,
             onboard_separation_m: None,
         }
     }
@@ -91,6 +99,14 @@ impl PlanParams {
         pos("solver_time_s", self.solver_time_s)?;
         if !(self.simplify_tolerance_m.is_finite() && self.simplify_tolerance_m >= 0.0) {
             return Err("[plan] simplify_tolerance_m: must be ≥ 0".into());
+        }
+        for (name, v) in [
+            ("speed_margin", self.speed_margin),
+            ("accel_margin", self.accel_margin),
+        ] {
+            if !(0.0..0.9).contains(&v) {
+                return Err(format!("[plan] {name} = {v}: must be in [0, 0.9)"));
+            }
         }
         if let Some(v) = self.onboard_separation_m {
             pos("onboard_separation_m", v)?;

@@ -110,6 +110,30 @@ where
     g
 }
 
+/// Caps the speed at every interior vertex by the curvature there: a heading change `θ`
+/// between segments of lengths `l1`, `l2` is flown on an arc of radius
+/// `R = ½·min(l1, l2) / tan(θ/2)`, at most `√(a_lat · R)`. Keeps the lateral acceleration of
+/// curved edges (discretised Voronoi arcs) within what the vehicle can follow.
+pub fn curvature_caps(g: &mut PathGeometry, a_lat: f64) {
+    let n = g.points.len();
+    for i in 1..n.saturating_sub(1) {
+        let (p, q, r) = (g.points[i - 1], g.points[i], g.points[i + 1]);
+        let (ux, uy) = (q[0] - p[0], q[1] - p[1]);
+        let (vx, vy) = (r[0] - q[0], r[1] - q[1]);
+        let (l1, l2) = (ux.hypot(uy), vx.hypot(vy));
+        if l1 <= 0.0 || l2 <= 0.0 {
+            continue;
+        }
+        let cos = ((ux * vx + uy * vy) / (l1 * l2)).clamp(-1.0, 1.0);
+        let theta = cos.acos();
+        if theta < 1e-3 {
+            continue;
+        }
+        let radius = 0.5 * l1.min(l2) / (0.5 * theta).tan().max(1e-9);
+        g.caps[i] = g.caps[i].min((a_lat * radius).sqrt());
+    }
+}
+
 /// How U-turns are flown by a vehicle that cannot stop (fixed-wing).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UTurnLoops {
@@ -121,13 +145,15 @@ pub struct UTurnLoops {
     pub size_min_m: f64,
     /// Room kept between the loop and the node's clearance circle, metres.
     pub margin_m: f64,
+    /// Clearance a node needs for a U-turn at all (SPEC's `et2(0) = b1 + 2·rmin`), metres.
+    pub need_clearance_m: f64,
 }
 
 /// Replaces each U-turn at a node by a small loop inside the node's clearance disk (every point
 /// of that disk is free space): from the node `N` heading `d` with left normal `n`, the loop flies
 /// `N + a(d + n)`, `N + 2a·n`, back to `N`, then out along the reversed edge — four turns of at
 /// most 90° instead of one of 180°, which a vehicle with a minimum speed cannot fly on the spot.
-/// Returns the number of U-turns too tight for a loop (left as they are).
+/// Returns the number of U-turns whose loop does not fit the node's clearance with the margin.
 pub fn insert_uturn_loops(
     g: &mut PathGeometry,
     roadmap: &Roadmap,
@@ -166,17 +192,21 @@ pub fn insert_uturn_loops(
             continue;
         }
         let c = node.map_or(0.0, |nd| roadmap.nodes[nd as usize].clearance);
-        let a = loops.size_max_m.min(0.5 * (c - loops.margin_m));
-        if a < loops.size_min_m {
+        // Always fly a loop (a bare reversal cannot be flown by a vehicle that cannot stop);
+        // where the node is too tight for the turn circle the loop is the smallest one and is
+        // counted, since it eats into the buffer's margin.
+        let a = loops
+            .size_max_m
+            .min(0.5 * (c - loops.margin_m))
+            .max(loops.size_min_m);
+        if c < loops.need_clearance_m || 2.0 * a + loops.margin_m > c {
             tight += 1;
-            next_seg(&mut out, g.leg_clearance[i], g.leg_deviation[i]);
-            continue;
         }
         let (dx, dy) = (ux / lu, uy / lu);
         let (nx, ny) = (-dy, dx);
         let p1 = [q[0] + a * (dx + nx), q[1] + a * (dy + ny)];
         let p2 = [q[0] + 2.0 * a * nx, q[1] + 2.0 * a * ny];
-        let loop_clearance = c - 2.0 * a;
+        let loop_clearance = (c - 2.0 * a).max(0.0);
         for pt in [p1, p2, q] {
             next_seg(&mut out, loop_clearance, 0.0);
             out.points.push(pt);
@@ -337,6 +367,8 @@ pub struct Schedule {
     pub length_m: f64,
     /// Energy, joules.
     pub energy_j: f64,
+    /// U-turns left without a turning loop (node clearance below `et2(0)`).
+    pub tight_uturns: usize,
 }
 
 impl Schedule {
@@ -425,13 +457,19 @@ pub fn build(
             half_width: half(seg),
             node: if at_vertex { g.node[seg] } else { None },
         };
+        let last_sample = k + 1 == samples.len();
         match waypoints.last_mut() {
-            // Samples closer than 1 ms (e.g. a phase ending exactly at a vertex) merge into one
-            // waypoint; a vertex keeps its node marker.
-            Some(prev) if t - prev.t < 1e-3 => {
-                if wp.node.is_some() {
-                    prev.node = wp.node;
-                    prev.pos = wp.pos;
+            // Samples closer than 20 ms (e.g. a phase ending just at a vertex) become one
+            // waypoint: one of the two is dropped whole (time and position together, so no leg
+            // gets faster than the profile), keeping the node vertex, or the path's end. Such
+            // short legs would not survive the core's f32 speed check.
+            Some(prev) if t - prev.t < 0.02 => {
+                if (wp.node.is_some() && prev.node.is_none()) || last_sample {
+                    let keep_node = wp.node.or(prev.node);
+                    *prev = TimedWaypoint {
+                        node: keep_node,
+                        ..wp
+                    };
                 }
             }
             _ => waypoints.push(wp),
@@ -443,11 +481,8 @@ pub fn build(
             spec.vehicle + 1
         ));
     }
-    // The last waypoint is the end of the path.
     if let Some(last) = waypoints.last_mut() {
         last.node = g.node[nv - 1];
-        let p = g.points[nv - 1];
-        last.pos = [p[0], p[1], spec.altitude_m];
     }
     let last = samples[samples.len() - 1];
     Ok(Schedule {
@@ -461,6 +496,7 @@ pub fn build(
         tour_time_s: last.t - samples[0].t,
         length_m: cum[nv - 1],
         energy_j: last.e,
+        tight_uturns: 0,
     })
 }
 

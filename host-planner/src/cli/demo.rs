@@ -1,10 +1,123 @@
-//! `sortie demo` (scaffolding: replaced by the issue that builds it).
+//! `sortie demo`: plans 4 vehicles over a real map embedded in the binary (Prague Bubeneč, 144
+//! building footprints), flies the plan in the simulation harness at the error budget's levels,
+//! and writes everything into `./sortie-demo/`.
+//!
+//! The directory is the demo's own: it carries a marker file `.sortie-demo`. If `./sortie-demo`
+//! exists without the marker and is not empty, or holds files the demo does not write, the demo
+//! refuses and touches nothing.
 
-/// Arguments of `sortie demo`.
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+use sortie_planner::plan::{self, PlanInputs, fly, output};
+
+/// The embedded map.
+const MAP: &[u8] = include_bytes!("../../../data/maps/prague-bubenec.geojson");
+/// Its file name inside the demo directory.
+const MAP_NAME: &str = "prague-bubenec.geojson";
+/// Its attribution (data/README.md).
+const ATTRIBUTION: &str =
+    "Building footprints from the momepy `bubenec` dataset, © momepy contributors, BSD-3-Clause";
+/// The marker that makes `./sortie-demo` ours.
+const MARKER: &str = ".sortie-demo";
+/// Simulated flights.
+const RUNS: u64 = 20;
+
+/// Arguments of `sortie demo` (none).
 #[derive(Debug, clap::Args)]
 pub struct Args {}
 
+fn ours(name: &str) -> bool {
+    output::is_plan_file(name) || name == MAP_NAME || name == MARKER || name == "simulation.json"
+}
+
 /// Runs `sortie demo`.
 pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`sortie demo` is not built yet")
+    let t0 = Instant::now();
+    let dir = Path::new("sortie-demo");
+    if dir.exists() {
+        let marked = dir.join(MARKER).is_file();
+        let empty = std::fs::read_dir(dir)
+            .with_context(|| format!("cannot read {}", dir.display()))?
+            .next()
+            .is_none();
+        if !marked && !empty {
+            anyhow::bail!(
+                "./sortie-demo exists and is not the demo's own (no {MARKER} marker); \
+                 refusing to write there: move it away or run the demo elsewhere"
+            );
+        }
+        output::check_dir(dir, &ours)?;
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    std::fs::write(
+        dir.join(MARKER),
+        b"written by `sortie demo`; safe to delete\n",
+    )?;
+    std::fs::write(dir.join(MAP_NAME), MAP)?;
+    println!("sortie demo: 4 fixed-wing UAVs over Prague Bubeneč (144 buildings)");
+    println!("  map: {ATTRIBUTION}");
+
+    let mut inputs = PlanInputs::new(dir.join(MAP_NAME), 4);
+    inputs.progress = false;
+    let p = plan::plan(&inputs).context("planning the demo mission")?;
+    let summary = plan::report::summary(&p.report, "sortie-demo");
+    let mut files = p.files(&summary);
+
+    let t_sim = Instant::now();
+    let world = fly::world(&p.obstacles_enu).map_err(anyhow::Error::msg)?;
+    let verdict = fly::fly(
+        p.blobs.clone(),
+        &world,
+        fly::FlyOptions {
+            runs: RUNS,
+            seed: 1,
+            gps_cep_m: 2.0,
+            gust_accel: 0.1,
+            e_map_m: p.budget.e_map_m,
+            separation_m: p.onboard_separation_m,
+        },
+    )
+    .map_err(anyhow::Error::msg)?;
+    let sim_s = t_sim.elapsed().as_secs_f64();
+    files.push((
+        "simulation.json".into(),
+        (serde_json::to_string_pretty(&verdict)? + "\n").into_bytes(),
+    ));
+    output::write_files_allowing(dir, &files, &ours)?;
+
+    print!("{summary}");
+    println!(
+        "  simulation: {RUNS} seeded flights of the fleet (GPS CEP 2 m, the paper's gust, map error {:.1} m): \
+         {} collision(s), {} loss(es) of separation (< {:.1} m), {} incomplete",
+        p.budget.e_map_m,
+        verdict.collision_runs,
+        verdict.separation_loss_runs,
+        p.onboard_separation_m,
+        verdict.incomplete_runs
+    );
+    println!(
+        "    min clearance to the mapped buildings {:.2} m, min separation {}, max cross-track {:.2} m ({:.1} runs/s)",
+        verdict.min_clearance_m,
+        verdict
+            .min_separation_m
+            .map_or("n/a".to_string(), |s| format!("{s:.2} m")),
+        verdict.max_cross_track_m,
+        RUNS as f64 / sim_s.max(1e-9)
+    );
+    println!("  look at:");
+    println!(
+        "    sortie-demo/plan.kml             (Google Earth: routes at altitude, buildings, buffers)"
+    );
+    println!("    sortie-demo/plan.geojson         (QGIS / geojson.io: roadmap layers + routes)");
+    println!(
+        "    sortie-demo/fig11-routes.svg     (the deconflicted routes), fig10-allocation.svg"
+    );
+    println!("    sortie-demo/report.json          (everything, deterministic), simulation.json");
+    println!(
+        "    sortie-demo/vehicle-1.sortie ... (the blobs: `sortie inspect sortie-demo/vehicle-1.sortie`)"
+    );
+    println!("  done in {:.2} s", t0.elapsed().as_secs_f64());
+    Ok(())
 }

@@ -37,6 +37,9 @@ pub struct FleetSetup<'a> {
     pub base: NodeId,
     /// The vehicle profile.
     pub profile: &'a VehicleProfile,
+    /// The profile the schedules are timed with: `vmax` and `amax` reduced by the planning
+    /// margins, so a vehicle that falls behind (turns, gusts) can catch up with its reference.
+    pub timing_profile: VehicleProfile,
     /// Known mean wind.
     pub wind: Wind,
     /// Altitude layers, nominal first.
@@ -64,7 +67,16 @@ pub const UTURN_LOOPS: schedule::UTurnLoops = schedule::UTurnLoops {
     size_max_m: 5.0,
     size_min_m: 1.5,
     margin_m: 3.0,
+    need_clearance_m: 0.0,
 };
+
+/// The U-turn loops of a profile: [`UTURN_LOOPS`] with the profile's `et2(0)`.
+pub fn uturn_loops(p: &VehicleProfile) -> schedule::UTurnLoops {
+    schedule::UTurnLoops {
+        need_clearance_m: crate::budget::et2(0.0, p.vmin, p.vmax, p.amax),
+        ..UTURN_LOOPS
+    }
+}
 
 /// A failure of the fleet stage.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -89,6 +101,15 @@ pub struct ContingencyPlan {
     pub lost: usize,
     /// Survivors' schedules (times as if the loss happened at launch).
     pub fleet: FleetPlan,
+}
+
+/// `p` with `vmax` and `amax` reduced by the fractions `speed_margin` and `accel_margin`
+/// (`vmax` never below `vmin`).
+pub fn timing_profile(p: &VehicleProfile, speed_margin: f64, accel_margin: f64) -> VehicleProfile {
+    let mut q = p.clone();
+    q.vmax = (p.vmax * (1.0 - speed_margin)).max(p.vmin);
+    q.amax = p.amax * (1.0 - accel_margin);
+    q
 }
 
 /// The closed path base → tour → base (tour reversed if asked).
@@ -145,7 +166,7 @@ pub fn time_tour<R: Router>(
             vehicle + 1
         )));
     }
-    let p = setup.profile;
+    let p = &setup.timing_profile;
     let g = schedule::path_geometry(setup.roadmap, &path, |alpha| {
         if p.is_straight_through(alpha) {
             f64::INFINITY
@@ -154,10 +175,20 @@ pub fn time_tour<R: Router>(
         }
     });
     let mut g = g;
+    let mut tight_uturns = 0;
     if !p.hover_capable() {
-        schedule::insert_uturn_loops(&mut g, setup.roadmap, setup.uturn, p.vmin);
+        tight_uturns = schedule::insert_uturn_loops(&mut g, setup.roadmap, setup.uturn, p.vmin);
     }
-    let g = schedule::simplify(&g, setup.simplify_tolerance_m);
+    let mut g = schedule::simplify(&g, setup.simplify_tolerance_m);
+    // Turns the profile does not slow for (gentle node turns, polyline arcs) are capped by
+    // their curvature at half the (timing) acceleration, keeping the rest for tracking.
+    schedule::curvature_caps(&mut g, 0.5 * p.amax);
+    // The caps may not go below vmin for a vehicle that cannot fly slower.
+    if !p.hover_capable() {
+        for c in &mut g.caps {
+            *c = c.max(p.vmin);
+        }
+    }
     let sp = SpeedProfile::compute(&g.points, &g.caps, p, &setup.wind, p.v0, 0.0)
         .map_err(|e| FleetError(format!("vehicle {}: speed profile: {e}", vehicle + 1)))?;
     let samples: Vec<ProfileSample> = sp
@@ -189,6 +220,10 @@ pub fn time_tour<R: Router>(
             half_width_extra_m: setup.half_width_extra_m,
         },
     )
+    .map(|mut s| {
+        s.tight_uturns = tight_uturns;
+        s
+    })
     .map_err(FleetError)
 }
 
@@ -440,6 +475,7 @@ pub(crate) mod tests {
             roadmap: r,
             base,
             profile: p,
+            timing_profile: timing_profile(p, 0.15, 0.2),
             wind: Wind::CALM,
             layers: deconflict::altitude_layers(25.0, 50.0, 30.0, 20.0),
             separation: Separation {

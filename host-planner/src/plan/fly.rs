@@ -113,6 +113,84 @@ pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<Fl
     })
 }
 
+/// A plan directory read back for simulation.
+#[derive(Debug, Clone)]
+pub struct PlanDir {
+    /// `vehicle-1.sortie`, `vehicle-2.sortie`, ... in order.
+    pub blobs: Vec<Vec<u8>>,
+    /// The mapped obstacles' outer rings (from `plan.geojson`, layer `obstacle`), ENU metres in
+    /// the blobs' frame.
+    pub obstacles_enu: Vec<Vec<[f64; 2]>>,
+    /// The map error of the blobs' budget, m.
+    pub e_map_m: f64,
+    /// The onboard separation minimum of the blobs, m.
+    pub separation_m: f64,
+}
+
+/// Reads the blobs and the true obstacles of a plan directory.
+pub fn load_plan_dir(dir: &std::path::Path) -> Result<PlanDir, String> {
+    let mut blobs = Vec::new();
+    for k in 1.. {
+        let p = dir.join(format!("vehicle-{k}.sortie"));
+        if !p.exists() {
+            break;
+        }
+        blobs.push(std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?);
+    }
+    let Some(first) = blobs.first() else {
+        return Err(format!(
+            "{}: no vehicle-1.sortie: not a plan directory",
+            dir.display()
+        ));
+    };
+    let m = sortie_core::mission::decode(first)
+        .map_err(|e| format!("{}: vehicle-1.sortie is rejected: {e:?}", dir.display()))?;
+    let frame = crate::map::Frame::new(
+        f64::from(m.origin.lon_e7) * 1e-7,
+        f64::from(m.origin.lat_e7) * 1e-7,
+    );
+    let gj = dir.join("plan.geojson");
+    let text = std::fs::read_to_string(&gj).map_err(|e| format!("{}: {e}", gj.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", gj.display()))?;
+    let mut obstacles_enu = Vec::new();
+    for (i, f) in v
+        .get("features")
+        .and_then(serde_json::Value::as_array)
+        .ok_or_else(|| format!("{}: no features", gj.display()))?
+        .iter()
+        .enumerate()
+    {
+        if f.pointer("/properties/layer")
+            .and_then(serde_json::Value::as_str)
+            != Some("obstacle")
+        {
+            continue;
+        }
+        let ring = f
+            .pointer("/geometry/coordinates/0")
+            .and_then(serde_json::Value::as_array)
+            .ok_or_else(|| format!("{}: feature {i}: obstacle without a ring", gj.display()))?;
+        let mut pts = Vec::with_capacity(ring.len());
+        for c in ring {
+            let (Some(lon), Some(lat)) = (
+                c.get(0).and_then(serde_json::Value::as_f64),
+                c.get(1).and_then(serde_json::Value::as_f64),
+            ) else {
+                return Err(format!("{}: feature {i}: bad coordinate", gj.display()));
+            };
+            pts.push(frame.to_enu(lon, lat));
+        }
+        obstacles_enu.push(pts);
+    }
+    Ok(PlanDir {
+        blobs,
+        obstacles_enu,
+        e_map_m: f64::from(m.budget.e_map),
+        separation_m: f64::from(m.failsafe.separation),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

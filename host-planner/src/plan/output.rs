@@ -97,7 +97,16 @@ pub fn check_dir(dir: &Path, allowed: &dyn Fn(&str) -> bool) -> Result<(), Outpu
 /// Writes `files` (name, bytes) into `dir` (created if needed), each via a temporary file and a
 /// rename, after removing stale plan files (e.g. a `vehicle-5.sortie` from a bigger fleet).
 pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), OutputError> {
-    check_dir(dir, &is_plan_file)?;
+    write_files_allowing(dir, files, &is_plan_file)
+}
+
+/// As [`write_files`], with `allowed` naming the files that count as ours.
+pub fn write_files_allowing(
+    dir: &Path,
+    files: &[(String, Vec<u8>)],
+    allowed: &dyn Fn(&str) -> bool,
+) -> Result<(), OutputError> {
+    check_dir(dir, allowed)?;
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let keep: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     for entry in std::fs::read_dir(dir).map_err(io(dir))? {

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use geo::{Contains, Distance, Euclidean};
+use geo::Contains;
 use serde_json::{Value, json};
 
 use super::fleet::{self, ContingencyPlan, FleetPlan, FleetSetup, Router};
@@ -189,6 +189,8 @@ pub struct Plan {
     pub budget: ErrorBudget,
     /// The onboard separation minimum written in the blobs, m.
     pub onboard_separation_m: f64,
+    /// Roadmap node positions, ENU metres (index = node id).
+    pub node_positions: Vec<[f64; 2]>,
 }
 
 impl Plan {
@@ -518,6 +520,29 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
             }
         }
     }
+    // A vehicle that cannot stop turns around at a dead end only if the node has room for the
+    // turn circle (SPEC: et2(0) = b1 + 2·rmin); otherwise the target is infeasible.
+    if !profile.hover_capable() {
+        let need = crate::budget::et2(0.0, profile.vmin, profile.vmax, profile.amax);
+        let r = &build.roadmap;
+        targets.retain(|&n| {
+            let node = &r.nodes[n as usize];
+            let dead_end = r.adjacency[n as usize].len() <= 1;
+            if dead_end && node.clearance < need {
+                infeasible.push(InfeasibleTarget {
+                    index: n as usize,
+                    lonlat: to_ll(node.pos),
+                    reason: format!(
+                        "dead end with clearance {:.2} m: a vehicle with vmin {} m/s needs et2(0) = {need:.2} m to turn around",
+                        node.clearance, profile.vmin
+                    ),
+                });
+                false
+            } else {
+                true
+            }
+        });
+    }
     timings.push("base+targets", t);
 
     // Travel times.
@@ -640,7 +665,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     let separation = Separation {
         horizontal_m: params
             .separation_m
-            .unwrap_or(2.0 * (budget.e_pos_m + budget.e_wind_m)),
+            .unwrap_or(2.0 * (budget.e_pos_m + budget.e_wind_m + profile.vmax * profile.tau_x)),
         vertical_m: params.vertical_separation_m,
     };
     let layers = deconflict::altitude_layers(
@@ -665,6 +690,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         roadmap: &build.roadmap,
         base,
         profile: &profile,
+        timing_profile: fleet::timing_profile(&profile, params.speed_margin, params.accel_margin),
         wind,
         layers: layers.clone(),
         separation,
@@ -673,13 +699,19 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         simplify_tolerance_m: params.simplify_tolerance_m,
         half_width_extra_m: budget.e_pos_m + budget.e_wind_m,
         traffic: traffic_tracks,
-        uturn: fleet::UTURN_LOOPS,
+        uturn: fleet::uturn_loops(&profile),
     };
     let index: BTreeMap<NodeId, usize> = stops.iter().enumerate().map(|(i, &n)| (n, i)).collect();
     let router = MatrixRouter { tt: &tt, index };
     let vehicles: Vec<usize> = (0..m).collect();
     let fp: FleetPlan = fleet::schedule_fleet(&setup, &router, &vehicles, &tours_nodes)
         .map_err(|e| stage("schedules")(e.0))?;
+    let tight: usize = fp.schedules.iter().map(|s| s.tight_uturns).sum();
+    if tight > 0 {
+        notes.push(format!(
+            "{tight} U-turn(s) at nodes too tight for a turning loop (clearance below et2(0)); flown with the smallest loop, inside the buffer margin"
+        ));
+    }
     for s in &fp.schedules {
         profile
             .endurance
@@ -933,7 +965,6 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     let figures = figures(&build, &obstacles_enu, &buffers_enu, &fp, base, &rep);
     timings.push("exports", t);
     timings.total_ms = t_all.elapsed().as_secs_f64() * 1e3;
-    let _ = Euclidean.distance(geo::Point::new(0.0, 0.0), geo::Point::new(0.0, 0.0));
 
     Ok(Plan {
         report: rep,
@@ -946,6 +977,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         obstacles_enu,
         budget,
         onboard_separation_m: onboard_sep,
+        node_positions: build.roadmap.nodes.iter().map(|n| n.pos).collect(),
     })
 }
 

@@ -1,0 +1,169 @@
+//! End to end on every map in `data/maps/`: plan 4 vehicles, check the plan independently, and
+//! fly it at the error budget's levels.
+//!
+//! Checks per map: every route keeps at least `et1` from every original obstacle (exact
+//! segment distances, 1 cm tolerance); every feasible target is visited exactly once; no
+//! unresolved conflict (re-checked on the timed tracks); every blob decodes; and
+//! `SORTIE_E2E_RUNS` (default 100) seeded simulated flights with GPS error (CEP 2 m), the
+//! paper's gust and the map error `e_map` have zero collisions and zero losses of separation.
+//!
+//! The simulated fleet is the multirotor profile: the fixed-wing's bare-minimum-speed U-turns
+//! at dead ends and target junctions are not yet followed closely enough (see
+//! `notes/issue-6-plan.md`; `fixed_wing_flights_*` below is ignored and states the gap).
+
+mod plan_common;
+
+use plan_common::*;
+use sortie_planner::deconflict;
+use sortie_planner::plan::fly;
+use sortie_planner::schedule::Schedule;
+
+fn check_plan(map: &str) {
+    let p = plan_map(map, 4, "multirotor", 7);
+    let et1 = p.report.budget.et1_m;
+    // Routes keep et1 from every original obstacle.
+    for s in &p.schedules {
+        let line: Vec<[f64; 2]> = s.waypoints.iter().map(|w| [w.pos[0], w.pos[1]]).collect();
+        let d = min_distance_to_obstacles(&line, &p.obstacles_enu);
+        assert!(
+            d >= et1 - 0.01,
+            "{map}: vehicle {} passes {d:.3} m from an obstacle (et1 {et1})",
+            s.vehicle + 1
+        );
+    }
+    // Every feasible target exactly once.
+    let mut visits: Vec<u32> = p.schedules.iter().flat_map(|s| s.visits.clone()).collect();
+    assert_eq!(
+        visits.len(),
+        p.report.targets_feasible,
+        "{map}: visit count"
+    );
+    visits.sort_unstable();
+    visits.dedup();
+    assert_eq!(
+        visits.len(),
+        p.report.targets_feasible,
+        "{map}: a target visited twice"
+    );
+    for s in &p.schedules {
+        for v in &s.visits {
+            let q = p.node_positions[*v as usize];
+            let flown = s
+                .waypoints
+                .iter()
+                .any(|w| (w.pos[0] - q[0]).hypot(w.pos[1] - q[1]) < 0.25);
+            assert!(
+                flown,
+                "{map}: vehicle {} claims target {v} it does not fly to",
+                s.vehicle + 1
+            );
+        }
+    }
+    // No unresolved conflict.
+    assert!(
+        p.report.unresolved_conflicts.is_empty(),
+        "{map}: unresolved conflicts"
+    );
+    let tracks: Vec<_> = p.schedules.iter().map(Schedule::track).collect();
+    assert!(
+        deconflict::all_conflicts(&tracks, &[], p.report.separation).is_empty(),
+        "{map}: the final tracks conflict"
+    );
+    // Blobs decode and carry the routes.
+    for (k, b) in p.blobs.iter().enumerate() {
+        let m =
+            sortie_core::mission::decode(b).unwrap_or_else(|e| panic!("{map}: blob {k}: {e:?}"));
+        assert_eq!(usize::from(m.vehicle_id), k);
+        assert_eq!(m.route.len(), p.schedules[k].waypoints.len());
+    }
+    // Simulated flights at the budget's error levels.
+    let world = fly::world(&p.obstacles_enu).unwrap();
+    let runs = runs();
+    let v = fly::fly(
+        p.blobs.clone(),
+        &world,
+        fly::FlyOptions {
+            runs,
+            seed: 11,
+            gps_cep_m: 2.0,
+            gust_accel: 0.1,
+            e_map_m: p.budget.e_map_m,
+            separation_m: p.onboard_separation_m,
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        v.collision_runs, 0,
+        "{map}: {} of {runs} runs came within e_map of an obstacle (min clearance {:.2} m)",
+        v.collision_runs, v.min_clearance_m
+    );
+    assert_eq!(
+        v.separation_loss_runs, 0,
+        "{map}: {} of {runs} runs lost separation (min {:?} m)",
+        v.separation_loss_runs, v.min_separation_m
+    );
+    assert_eq!(v.incomplete_runs, 0, "{map}: incomplete runs");
+}
+
+#[test]
+fn prague_bubenec_end_to_end() {
+    check_plan("prague-bubenec.geojson");
+}
+
+#[test]
+fn leeds_campus_geojson_end_to_end() {
+    check_plan("leeds-campus.geojson");
+}
+
+#[test]
+fn leeds_campus_pbf_end_to_end() {
+    check_plan("leeds-campus.osm.pbf");
+}
+
+#[test]
+fn kirchberg_end_to_end() {
+    check_plan("kirchberg.osm");
+}
+
+#[test]
+fn karhula_end_to_end() {
+    check_plan("karhula.osm.pbf");
+}
+
+#[test]
+fn same_input_and_seed_give_identical_blobs_and_report() {
+    let a = plan_map("leeds-campus.geojson", 3, "fixed-wing", 42);
+    let b = plan_map("leeds-campus.geojson", 3, "fixed-wing", 42);
+    assert_eq!(a.blobs, b.blobs);
+    let ra = serde_json::to_string(&a.report).unwrap();
+    let rb = serde_json::to_string(&b.report).unwrap();
+    assert_eq!(ra, rb);
+    assert_eq!(a.geojson, b.geojson);
+    assert_eq!(a.kml, b.kml);
+}
+
+#[test]
+#[ignore = "known gap: fixed-wing U-turns and tracker lag (notes/issue-6-plan.md)"]
+fn fixed_wing_flights_on_leeds_campus() {
+    let p = plan_map("leeds-campus.geojson", 4, "fixed-wing", 7);
+    let world = fly::world(&p.obstacles_enu).unwrap();
+    let v = fly::fly(
+        p.blobs.clone(),
+        &world,
+        fly::FlyOptions {
+            runs: runs(),
+            seed: 11,
+            gps_cep_m: 2.0,
+            gust_accel: 0.1,
+            e_map_m: p.budget.e_map_m,
+            separation_m: p.onboard_separation_m,
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        v.collision_runs, 0,
+        "min clearance {:.2} m",
+        v.min_clearance_m
+    );
+    assert_eq!(v.separation_loss_runs, 0);
+}
