@@ -124,6 +124,20 @@ pub enum SimError {
     },
 }
 
+impl SimError {
+    /// The input index of the mission the error is about, if it is about one.
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            Self::Decode { index, .. }
+            | Self::BadPeriod { index, .. }
+            | Self::PeriodMismatch { index, .. }
+            | Self::Invalid { index, .. } => Some(*index),
+            Self::DuplicateVehicle { second, .. } => Some(*second),
+            Self::Empty | Self::TooManyVehicles(_) => None,
+        }
+    }
+}
+
 /// One prepared mission: decoded, with its route geometry and limits.
 #[derive(Debug, Clone)]
 struct Entry {
@@ -596,13 +610,15 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
     let mut k = 0u64;
     while k < steps_max {
         t = k as f64 * dt;
-        // Neighbour reports at t: every airborne vehicle's estimate.
+        // Neighbour reports at t: every airborne vehicle's estimate (none for a lone vehicle).
         reports.clear();
-        for (i, f) in flyers.iter().enumerate() {
-            slot_of[i] = usize::MAX;
-            if f.airborne {
-                slot_of[i] = reports.len();
-                reports.push(f.report(t));
+        if n > 1 {
+            for (i, f) in flyers.iter().enumerate() {
+                slot_of[i] = usize::MAX;
+                if f.airborne {
+                    slot_of[i] = reports.len();
+                    reports.push(f.report(t));
+                }
             }
         }
         let mut active = 0;

@@ -75,6 +75,7 @@ pub fn run(_args: Args) -> anyhow::Result<()> {
             seed: 1,
             gps_cep_m: 2.0,
             gust_accel: 0.1,
+            steady_wind: [0.0; 3],
             e_map_m: p.budget.e_map_m,
             separation_m: p.onboard_separation_m,
         },

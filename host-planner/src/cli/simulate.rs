@@ -1,74 +1,142 @@
-//! `sortie simulate`: fly mission blobs in the simulation harness.
+//! `sortie simulate <BLOB>...`: fly mission blobs together in the simulation harness and print
+//! the metrics. Thin: decoding is `sortie_core`, flying and reporting are `sortie_sim`.
 //!
-//! * `sortie simulate <DIR>`: a plan directory from `sortie plan` — the fleet from its
-//!   `vehicle-<k>.sortie` blobs, the true obstacles from its `plan.geojson`, GPS error, the
-//!   paper's gust and the map error at the error budget's levels; `--runs N` seeded runs in
-//!   parallel. A run *collides* when a vehicle comes closer than `e_map` to a mapped obstacle
-//!   (the true obstacle may be `e_map` closer than mapped); a *loss of separation* is two
-//!   airborne vehicles closer than the onboard separation minimum of the blobs.
-//! * `sortie simulate <BLOB>...`: the given blobs over an empty world.
-//!
-//! Exit code 1 when any run collides or loses separation.
+//! `sortie simulate <DIR>`: a plan directory from `sortie plan` — the fleet from its
+//! `vehicle-<k>.sortie` blobs, the true obstacles from its `plan.geojson`, GPS error (`--cep`),
+//! the paper's gust and the map error at the error budget's levels, `--runs N` seeded runs in
+//! parallel (`sortie_planner::plan::fly`). A run *collides* when a vehicle comes closer than
+//! `e_map` to a mapped obstacle (the true one may be `e_map` closer); a *loss of separation* is
+//! two airborne vehicles closer than the blobs' onboard separation minimum. Exit code 1 when
+//! any run collides or loses separation.
 
 use std::path::PathBuf;
 
-use anyhow::Context;
-use sortie_planner::plan::fly;
+use anyhow::{Context, bail};
+use sortie_sim::{Fleet, GpsConfig, GustConfig, SimConfig, WindConfig, World, report};
 
 /// Arguments of `sortie simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A plan directory, or one or more blob files.
-    #[arg(required = true)]
-    pub inputs: Vec<PathBuf>,
-    /// Number of seeded runs (in parallel).
+    /// Mission blobs to fly together (one per vehicle), or one plan directory.
+    #[arg(required = true, value_name = "BLOB|DIR")]
+    blobs: Vec<PathBuf>,
+    /// Plan-directory mode: number of seeded runs, in parallel.
     #[arg(long, default_value_t = 20)]
-    pub runs: u64,
-    /// Base seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// GPS circular error probable, m (the budget's `e_gps`).
-    #[arg(long, default_value_t = 2.0)]
-    pub gps_cep: f64,
-    /// Gust acceleration, m/s² (the paper's 0.1; 0 for none).
-    #[arg(long, default_value_t = 0.1)]
-    pub gust: f64,
-    /// Print the verdict as JSON.
+    runs: u64,
+    /// Seed of every random stream (GPS error, gust sides, turbulence).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Print the metrics as JSON instead of a table.
     #[arg(long)]
-    pub json: bool,
+    json: bool,
+    /// Steady wind: speed in m/s and the direction it blows from, degrees clockwise from north.
+    #[arg(long, value_name = "SPEED,DIR_DEG", value_parser = parse_wind)]
+    wind: Option<(f64, f64)>,
+    /// Add the paper's persistent perpendicular gust (0.1 m/s² for 5 s, every 20 s from t = 10 s,
+    /// alternating sides).
+    #[arg(long)]
+    gust: bool,
+    /// GPS circular error probable, m (0 = perfect position).
+    #[arg(long, default_value_t = 2.0, value_name = "M")]
+    cep: f64,
+}
+
+fn parse_wind(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("`{s}`: expected SPEED,DIR_DEG (e.g. 3,270)"))?;
+    let speed: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{a}`: wind speed is not a number"))?;
+    let dir: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{b}`: wind direction is not a number"))?;
+    if !(speed.is_finite() && speed >= 0.0 && dir.is_finite()) {
+        return Err(format!("`{s}`: speed must be ≥ 0 and the direction finite"));
+    }
+    Ok((speed, dir))
 }
 
 /// Runs `sortie simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let (blobs, obstacles, e_map, sep) = if args.inputs.len() == 1 && args.inputs[0].is_dir() {
-        let d = fly::load_plan_dir(&args.inputs[0]).map_err(anyhow::Error::msg)?;
-        (d.blobs, d.obstacles_enu, d.e_map_m, d.separation_m)
-    } else {
-        let mut blobs = Vec::new();
-        for p in &args.inputs {
-            blobs.push(std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?);
-        }
-        let first = sortie_core::mission::decode(&blobs[0])
-            .map_err(|e| anyhow::anyhow!("{}: blob rejected: {e:?}", args.inputs[0].display()))?;
-        (
-            blobs,
-            vec![],
-            f64::from(first.budget.e_map),
-            f64::from(first.failsafe.separation),
-        )
+    if !(args.cep.is_finite() && args.cep >= 0.0) {
+        bail!(
+            "--cep {}: must be a non-negative number of metres",
+            args.cep
+        );
+    }
+    if args.blobs.len() == 1 && args.blobs[0].is_dir() {
+        return simulate_dir(&args);
+    }
+    let names: Vec<String> = args.blobs.iter().map(|p| p.display().to_string()).collect();
+    let mut blobs = Vec::with_capacity(args.blobs.len());
+    for (path, name) in args.blobs.iter().zip(&names) {
+        let bytes = std::fs::read(path).with_context(|| format!("{name}: cannot read"))?;
+        sortie_core::mission::decode(&bytes)
+            .map_err(|e| anyhow::anyhow!("{name}: not a valid mission blob: {e}"))?;
+        blobs.push(bytes);
+    }
+    let config = SimConfig {
+        seed: args.seed,
+        wind: WindConfig {
+            gust: args.gust.then_some(GustConfig::PAPER),
+            ..args.wind.map_or_else(WindConfig::default, |(speed, dir)| {
+                WindConfig::from_speed_direction(speed, dir)
+            })
+        },
+        gps: GpsConfig {
+            cep: args.cep,
+            ..GpsConfig::default()
+        },
+        ..SimConfig::default()
     };
-    let world = fly::world(&obstacles).map_err(anyhow::Error::msg)?;
+    let fleet = Fleet::from_blobs(blobs, config.cross_track_cap).map_err(|e| {
+        match e.index().and_then(|i| names.get(i)) {
+            Some(name) => anyhow::anyhow!("{name}: {e}"),
+            None => anyhow::anyhow!("{e}"),
+        }
+    })?;
+    let world = World::empty();
+    let metrics = sortie_sim::run(&fleet, &world, &config);
+    if args.json {
+        let out = serde_json::json!({
+            "files": names,
+            "config": config,
+            "obstacles": world.obstacles().len(),
+            "metrics": metrics,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        print!(
+            "{}",
+            report::metrics_table(&metrics, &names, !world.obstacles().is_empty())
+        );
+    }
+    Ok(())
+}
+
+/// `sortie simulate <DIR>`.
+fn simulate_dir(args: &Args) -> anyhow::Result<()> {
+    use sortie_planner::plan::fly;
+    let dir = &args.blobs[0];
+    let d = fly::load_plan_dir(dir).map_err(anyhow::Error::msg)?;
+    let world = fly::world(&d.obstacles_enu).map_err(anyhow::Error::msg)?;
     let t0 = std::time::Instant::now();
     let v = fly::fly(
-        blobs,
+        d.blobs,
         &world,
         fly::FlyOptions {
             runs: args.runs,
             seed: args.seed,
-            gps_cep_m: args.gps_cep,
-            gust_accel: args.gust,
-            e_map_m: e_map,
-            separation_m: sep,
+            gps_cep_m: args.cep,
+            gust_accel: GustConfig::PAPER.accel,
+            steady_wind: args.wind.map_or([0.0; 3], |(speed, dir)| {
+                WindConfig::from_speed_direction(speed, dir).steady
+            }),
+            e_map_m: d.e_map_m,
+            separation_m: d.separation_m,
         },
     )
     .map_err(anyhow::Error::msg)?;
@@ -77,18 +145,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
-            "{} runs in {secs:.2} s ({:.1} runs/s, {:.2e} vehicle-steps/s)",
+            "{}: {} runs in {secs:.2} s ({:.1} runs/s, {:.2e} vehicle-steps/s)",
+            dir.display(),
             args.runs,
             args.runs as f64 / secs.max(1e-9),
             v.vehicle_steps as f64 / secs.max(1e-9)
         );
         println!(
-            "  collisions (closer than e_map = {e_map:.2} m to a mapped obstacle): {} run(s)",
-            v.collision_runs
+            "  collisions (closer than e_map = {:.2} m to a mapped obstacle): {} run(s)",
+            d.e_map_m, v.collision_runs
         );
         println!(
-            "  losses of separation (< {sep:.2} m): {} run(s); incomplete: {}",
-            v.separation_loss_runs, v.incomplete_runs
+            "  losses of separation (< {:.2} m): {} run(s); incomplete: {}",
+            d.separation_m, v.separation_loss_runs, v.incomplete_runs
         );
         println!(
             "  min clearance {:.2} m, min separation {}, max cross-track {:.2} m",
@@ -110,7 +179,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     if v.collision_runs > 0 || v.separation_loss_runs > 0 {
-        anyhow::bail!(
+        bail!(
             "{} run(s) collided and {} lost separation",
             v.collision_runs,
             v.separation_loss_runs

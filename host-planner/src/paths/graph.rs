@@ -29,22 +29,21 @@ pub(crate) struct Transition {
     pub energy: f32,
 }
 
-/// The road width `et2(α)` a turn by `α` needs (SPEC.md "Road width"): braking `b1` plus the
-/// turn's excursion `rmin·(csc(α/2) − 1)`, at most the U-turn's `b1 + 2·rmin`; zero for a
-/// hover-capable vehicle.
-// Private copy until `budget::et2` lands on main.
-pub(crate) fn road_width(profile: &VehicleProfile, alpha: f64) -> f64 {
+/// The clearance a turn by `α` needs at a node. A turn the vehicle slows down for needs the
+/// road width `et2(α)` of SPEC.md ([`crate::budget::et2`]: braking room `b1` plus the turn's
+/// excursion at `vmin`). A node flown straight through (see
+/// [`VehicleProfile::is_straight_through`]) involves no braking, so it needs only the excursion
+/// of the small turn at full speed, `(vmax²/amax)·(csc(α/2) − 1)` (zero for α = π). A
+/// hover-capable vehicle needs none.
+pub fn required_clearance(profile: &VehicleProfile, alpha: f64) -> f64 {
     if profile.hover_capable() {
         return 0.0;
     }
-    let b1 = profile.braking_distance();
-    let r = profile.rmin();
-    let u_turn = b1 + 2.0 * r;
-    let half = 0.5 * alpha;
-    if half.sin() <= 1e-9 {
-        return u_turn;
+    if profile.is_straight_through(alpha) {
+        let r = profile.vmax * profile.vmax / profile.amax;
+        return r * (1.0 / (0.5 * alpha).sin() - 1.0);
     }
-    (b1 + r * (1.0 / half.sin() - 1.0)).min(u_turn)
+    crate::budget::et2(alpha, profile.vmin, profile.vmax, profile.amax)
 }
 
 /// Penalties of one slow-down to `vmin` relative to cruising at `vmax`.
@@ -121,30 +120,39 @@ fn edge_cost(
     })
 }
 
-/// The state graph. Directed edge `2e` flies edge `e` from `a` to `b`, `2e + 1` from `b` to `a`.
+/// The state graph. A state is a directed edge, numbered by the node it arrives at: the states
+/// arriving at node `v` are `adj_start[v]..adj_start[v + 1]`, in the roadmap's adjacency order,
+/// so a state's slot at its head is `state − adj_start[head]`.
 #[derive(Debug, Clone)]
 pub(crate) struct StateGraph {
     /// Number of roadmap nodes.
     pub n_nodes: usize,
-    /// Node each directed edge arrives at.
+    /// Node each state arrives at.
     pub head: Vec<NodeId>,
-    /// Node each directed edge leaves.
+    /// Node each state leaves.
     pub tail: Vec<NodeId>,
-    /// Slot of each directed edge's undirected edge in `adjacency[head]`.
+    /// Roadmap edge of each state.
+    pub edge_of: Vec<EdgeId>,
+    /// Slot of each state in its head's adjacency list.
     pub slot_at_head: Vec<u8>,
-    /// CSR of the roadmap adjacency: for node v, `adj[adj_start[v]..adj_start[v+1]]` is the list
-    /// of directed edges *arriving* at v (one per incident edge, in the roadmap's slot order).
+    /// First state arriving at each node (CSR, `n_nodes + 1` entries).
     pub adj_start: Vec<u32>,
-    pub arriving: Vec<u32>,
-    /// CSR of transitions from each state.
+    /// CSR of the transitions from each state: target state and objective cost (the hot data),
+    /// then time and energy.
     pub trans_start: Vec<u32>,
-    pub trans: Vec<Transition>,
-    /// CSR of first moves from each node (leaving a source).
+    pub trans_to: Vec<u32>,
+    pub trans_cost: Vec<f32>,
+    pub trans_acc: Vec<[f32; 2]>,
+    /// CSR of the first moves from each node (leaving a source), same layout.
     pub first_start: Vec<u32>,
     pub first: Vec<Transition>,
     /// Added to every leg: braking to `vmin` at the end and accelerating from it at the start.
     pub leg_time: f32,
     pub leg_energy: f32,
+    /// Bucket width of the search queue: a quarter of the mean transition cost.
+    pub bucket_width: f32,
+    /// Largest transition cost.
+    pub max_step: f32,
     /// Number of turns refused by the road width.
     pub refused_turns: usize,
     /// Number of directed edges the wind makes unflyable.
@@ -240,7 +248,7 @@ impl StateGraph {
         };
 
         let mut first_start = Vec::with_capacity(n_nodes + 1);
-        let mut first = Vec::new();
+        let mut first: Vec<Transition> = Vec::new();
         first_start.push(0);
         for (v, adj) in roadmap.adjacency.iter().enumerate() {
             for &(e, _) in adj {
@@ -266,8 +274,12 @@ impl StateGraph {
                     if costs[d_out as usize].is_none() {
                         continue;
                     }
-                    let alpha = roadmap.turn_angle(e_in, v, e_out);
-                    if clearance < road_width(profile, alpha) {
+                    let alpha = if e_in == e_out {
+                        0.0
+                    } else {
+                        roadmap.turn_angle(e_in, v, e_out)
+                    };
+                    if clearance < required_clearance(profile, alpha) {
                         refused_turns += 1;
                         continue;
                     }
@@ -286,15 +298,50 @@ impl StateGraph {
 
         let leg_time = 2.0 * pen.half_time;
         let leg_energy = pen.accel_energy + pen.brake_energy;
+        let all = trans.iter().chain(first.iter()).map(|t| t.cost);
+        let (sum, count, max_step) = all.fold((0.0f64, 0usize, 0.0f32), |(s, c, m), x| {
+            (s + x as f64, c + 1, m.max(x))
+        });
+        let bucket_width = if count > 0 {
+            (sum / count as f64 / 4.0) as f32
+        } else {
+            1.0
+        };
+        // Renumber the states by head node (the order of `arriving`) for locality.
+        let mut perm = vec![u32::MAX; n_states];
+        for (new, &d) in arriving.iter().enumerate() {
+            perm[d as usize] = new as u32;
+        }
+        let order = &arriving;
+        let m = order.len();
+        let mut new_trans_start = Vec::with_capacity(m + 1);
+        let (mut trans_to, mut trans_cost, mut trans_acc) = (Vec::new(), Vec::new(), Vec::new());
+        new_trans_start.push(0);
+        for &d in order {
+            let d = d as usize;
+            for t in &trans[trans_start[d] as usize..trans_start[d + 1] as usize] {
+                trans_to.push(perm[t.to as usize]);
+                trans_cost.push(t.cost);
+                trans_acc.push([t.time, t.energy]);
+            }
+            new_trans_start.push(trans_to.len() as u32);
+        }
+        for t in &mut first {
+            t.to = perm[t.to as usize];
+        }
         Ok(StateGraph {
+            bucket_width,
+            max_step,
             n_nodes,
-            head,
-            tail,
-            slot_at_head,
+            head: order.iter().map(|&d| head[d as usize]).collect(),
+            tail: order.iter().map(|&d| tail[d as usize]).collect(),
+            edge_of: order.iter().map(|&d| d / 2).collect(),
+            slot_at_head: order.iter().map(|&d| slot_at_head[d as usize]).collect(),
             adj_start,
-            arriving,
-            trans_start,
-            trans,
+            trans_start: new_trans_start,
+            trans_to,
+            trans_cost,
+            trans_acc,
             first_start,
             first,
             leg_time: leg_time as f32,
@@ -309,9 +356,9 @@ impl StateGraph {
         self.head.len()
     }
 
-    /// The directed edges arriving at node `v`, in the roadmap's slot order.
-    pub(crate) fn arriving_at(&self, v: NodeId) -> &[u32] {
-        &self.arriving[self.adj_start[v as usize] as usize..self.adj_start[v as usize + 1] as usize]
+    /// The states arriving at node `v`, in the roadmap's slot order.
+    pub(crate) fn arriving_at(&self, v: NodeId) -> std::ops::Range<u32> {
+        self.adj_start[v as usize]..self.adj_start[v as usize + 1]
     }
 }
 
@@ -321,15 +368,17 @@ mod tests {
     use std::f64::consts::PI;
 
     #[test]
-    fn road_width_follows_spec() {
+    fn required_clearance_is_et2_for_turns_and_small_straight_through() {
         let fw = VehicleProfile::fixed_wing();
         // α = 120°: b1 = 3.75, b2 = 2.5·(csc 60° − 1) = 0.387.
-        let w = road_width(&fw, 120f64.to_radians());
+        let w = required_clearance(&fw, 120f64.to_radians());
         assert!((w - (3.75 + 2.5 * (2.0 / 3f64.sqrt() - 1.0))).abs() < 1e-12);
-        assert!((road_width(&fw, PI) - 3.75).abs() < 1e-12);
-        assert!((road_width(&fw, 0.0) - (3.75 + 5.0)).abs() < 1e-12);
-        assert!(road_width(&fw, 0.01) <= 3.75 + 5.0);
-        assert_eq!(road_width(&VehicleProfile::multirotor(), 0.0), 0.0);
+        assert!((required_clearance(&fw, 0.0) - (3.75 + 5.0)).abs() < 1e-12);
+        // Straight through: no braking room; a 5° kink at 10 m/s bulges 10·(csc 87.5° − 1).
+        assert_eq!(required_clearance(&fw, PI), 0.0);
+        let kink = required_clearance(&fw, 175f64.to_radians());
+        assert!((kink - 10.0 * (1.0 / 87.5f64.to_radians().sin() - 1.0)).abs() < 1e-12);
+        assert_eq!(required_clearance(&VehicleProfile::multirotor(), 0.0), 0.0);
     }
 
     #[test]

@@ -21,6 +21,8 @@ pub struct FlyOptions {
     pub gps_cep_m: f64,
     /// Gust acceleration, m/s² (0: none).
     pub gust_accel: f64,
+    /// Steady wind, ENU m/s (the direction the air moves to).
+    pub steady_wind: [f64; 3],
     /// Map error, m.
     pub e_map_m: f64,
     /// Separation minimum, m.
@@ -70,6 +72,7 @@ pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<Fl
         ..cfg0
     };
     cfg.gps.cep = options.gps_cep_m;
+    cfg.wind.steady = options.steady_wind;
     cfg.wind.gust = (options.gust_accel > 0.0).then_some(GustConfig {
         accel: options.gust_accel,
         ..GustConfig::PAPER
@@ -253,6 +256,7 @@ mod tests {
                 seed: 1,
                 gps_cep_m: 2.0,
                 gust_accel: 0.1,
+                steady_wind: [0.0; 3],
                 e_map_m: 6.0,
                 separation_m: 8.0,
             },
