@@ -1,0 +1,536 @@
+//! The onboard step function and state machine.
+//!
+//! Plain inputs ([`StepInput`]: time, position/velocity estimate, optional command, neighbour
+//! reports, the blob bytes) and plain outputs ([`StepOutput`]: velocity setpoint, reference,
+//! state, alarms). The same code runs in the firmware, the simulator and unit tests.
+
+use crate::events::{Event, EventKind, EventLog};
+use crate::margin::MarginMonitor;
+use crate::mission::{self, DecodeError, LaunchDirection, Mission};
+use crate::reference::{Phase, RefPoint, Reference};
+use crate::replan;
+use crate::route::RoutePlanner;
+use crate::separation;
+use crate::tracker::Tracker;
+use crate::vec3;
+
+mod failsafe;
+mod hold;
+mod io;
+
+pub use io::{Alarms, Command, FlightState, MarginLevel, NeighbourReport, StepInput, StepOutput};
+
+/// Why the vehicle flies at the fallback layer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+enum FallbackCause {
+    /// Not at the fallback layer.
+    Off = 0,
+    /// A predicted conflict with a neighbour.
+    Conflict = 1,
+    /// A margin breach (or a commanded failsafe) chose the fallback layer.
+    Breach = 2,
+}
+
+/// Outcome of the pre-flight check. `repr(u8)` with `Accepted = 0` (and [`FallbackCause::Off`]
+/// = 0) keep [`Autopilot::empty`] all-zero, so a `static` of it lands in `.bss`, not `.data`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+enum Rejection {
+    Accepted = 0,
+    Rejected(DecodeError) = 1,
+}
+
+/// A predicted conflict counts as cleared once the predicted separation reaches this multiple
+/// of the separation distance.
+pub const CLEAR_FACTOR: f32 = 1.5;
+
+/// Vertical climb/descent rate used for layer changes, m/s.
+pub const LAYER_RATE: f32 = 2.0;
+/// Distance to the final waypoint within which a route counts as completed, m (at least).
+pub const ARRIVAL_RADIUS: f32 = 2.0;
+
+/// The onboard autopilot: owns the decoded mission and all core state (fixed size).
+#[derive(Clone, Debug)]
+pub struct Autopilot {
+    mission: Mission,
+    state: FlightState,
+    reject: Rejection,
+    reference: Reference,
+    tracker: Tracker,
+    margin: MarginMonitor,
+    planner: RoutePlanner,
+    events: EventLog,
+    /// Route time = mission time − offset (grows by the length of each hold).
+    time_offset: f32,
+    /// While holding: the hold point and the mission time the hold began.
+    hold: Option<([f32; 3], f32)>,
+    /// Entry angle of the fixed-wing hold circle.
+    hold_angle: f32,
+    /// A `Resume` was commanded and waits for the hold circle to face along the leg.
+    resume_pending: bool,
+    fallback: FallbackCause,
+    /// Mission time since which no conflict has been predicted (while in conflict fallback).
+    clear_since: Option<f32>,
+    /// Commanded altitude (slews between layers at [`LAYER_RATE`]); NaN until first used.
+    z_cmd: f32,
+    breach_handled: bool,
+    /// Whether the reference altitude is overridden by the fallback layer.
+    layer_override: bool,
+    link_lost: bool,
+    /// Mission time of the last fresh position update.
+    last_fix: Option<f32>,
+    /// Mission time the route started (PreFlight → Follow).
+    started_at: Option<f32>,
+    /// The current estimate (input, or dead-reckoned through a link gap).
+    est: ([f32; 3], [f32; 3]),
+    /// The last velocity setpoint sent.
+    u_last: [f32; 3],
+    last_t: f32,
+    lost: u16,
+}
+
+impl Autopilot {
+    /// An autopilot for an already decoded and validated mission, in [`FlightState::PreFlight`].
+    /// A mission whose launch direction is [`LaunchDirection::Reversed`] is reversed here.
+    pub fn new(mission: Mission) -> Self {
+        let mut a = Self::empty();
+        a.tracker = Tracker::new(&mission.profile, true);
+        a.mission = mission;
+        a.reset();
+        a
+    }
+
+    /// An autopilot with no mission (all zero, `const`: a firmware can keep it in a `static`
+    /// in `.bss` and call [`Self::reload`] with the flash blob, so the ~160 KiB of core state is
+    /// never built on the stack). Until a blob is loaded it stays in `PreFlight` with an empty
+    /// route and commands zero velocity.
+    pub const fn empty() -> Self {
+        Self {
+            mission: Mission::empty(),
+            state: FlightState::PreFlight,
+            reject: Rejection::Accepted,
+            reference: Reference::new(),
+            tracker: Tracker {
+                kp: 0.0,
+                kd: 0.0,
+                feed_forward: false,
+                limit: 0.0,
+            },
+            margin: MarginMonitor::new(),
+            planner: RoutePlanner::new(),
+            events: EventLog::new(),
+            time_offset: 0.0,
+            hold: None,
+            hold_angle: 0.0,
+            resume_pending: false,
+            fallback: FallbackCause::Off,
+            clear_since: None,
+            z_cmd: 0.0,
+            breach_handled: false,
+            layer_override: false,
+            link_lost: false,
+            last_fix: None,
+            started_at: None,
+            est: ([0.0; 3], [0.0; 3]),
+            u_last: [0.0; 3],
+            last_t: 0.0,
+            lost: 0,
+        }
+    }
+
+    /// Pre-flight check of the blob: decode and validate it. A rejected blob gives an autopilot
+    /// in [`FlightState::Rejected`] that commands zero velocity and reports why
+    /// ([`Self::rejection`]).
+    pub fn from_blob(blob: &[u8]) -> Self {
+        let mut a = Self::empty();
+        a.reload(blob);
+        a
+    }
+
+    /// Pre-flight check of a new blob into this autopilot, in place (no second mission on the
+    /// stack): on success the state is [`FlightState::PreFlight`], else [`FlightState::Rejected`].
+    pub fn reload(&mut self, blob: &[u8]) {
+        match mission::decode_into(blob, &mut self.mission) {
+            Ok(()) => {
+                self.tracker = Tracker::new(&self.mission.profile, true);
+                self.reset();
+            }
+            Err(e) => {
+                self.mission.route.clear();
+                self.state = FlightState::Rejected;
+                self.reject = Rejection::Rejected(e);
+                self.events.push(
+                    0.0,
+                    EventKind::State {
+                        from: FlightState::PreFlight,
+                        to: FlightState::Rejected,
+                    },
+                );
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.state = FlightState::PreFlight;
+        self.reject = Rejection::Accepted;
+        self.reference = Reference::new();
+        self.margin = MarginMonitor::new();
+        self.planner.build(&self.mission.roadmap);
+        self.time_offset = 0.0;
+        self.hold = None;
+        self.resume_pending = false;
+        self.fallback = FallbackCause::Off;
+        self.clear_since = None;
+        self.z_cmd = f32::NAN;
+        self.breach_handled = false;
+        self.layer_override = false;
+        self.link_lost = false;
+        self.last_fix = None;
+        self.started_at = None;
+        self.u_last = [0.0; 3];
+        self.lost = 0;
+        if self.mission.launch == LaunchDirection::Reversed {
+            replan::reverse(&mut self.mission.route);
+        }
+    }
+
+    /// The current state.
+    pub fn state(&self) -> FlightState {
+        self.state
+    }
+
+    /// Why the blob was rejected, if it was.
+    pub fn rejection(&self) -> Option<DecodeError> {
+        match self.reject {
+            Rejection::Accepted => None,
+            Rejection::Rejected(e) => Some(e),
+        }
+    }
+
+    /// The mission being flown (its route is the active one: reversed, contingency or return).
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    /// The event log (latest [`crate::config::MAX_EVENTS`] events).
+    pub fn events(&self) -> impl Iterator<Item = &Event> {
+        self.events.iter()
+    }
+
+    /// Removes and returns the oldest logged event (for the firmware's STATUSTEXT).
+    pub fn pop_event(&mut self) -> Option<Event> {
+        self.events.pop()
+    }
+
+    /// Bitmask of vehicles reported lost.
+    pub fn lost_vehicles(&self) -> u16 {
+        self.lost
+    }
+
+    /// The route planner (statistics of the last return-to-base search).
+    pub fn route_planner(&self) -> &RoutePlanner {
+        &self.planner
+    }
+
+    fn set_state(&mut self, t: f32, to: FlightState) {
+        if self.state != to {
+            let from = self.state;
+            self.state = to;
+            self.events.push(t, EventKind::State { from, to });
+            info!("state change");
+        }
+    }
+
+    fn layer_altitude(&self, index: u8) -> Option<f32> {
+        self.mission.layers.layers.get(usize::from(index)).copied()
+    }
+
+    /// One control period.
+    pub fn step(&mut self, input: &StepInput<'_>) -> StepOutput {
+        let t = input.t;
+        let mut alarms = Alarms::default();
+        if self.state == FlightState::Rejected || !t.is_finite() {
+            alarms.blob_rejected = self.state == FlightState::Rejected;
+            return self.idle_output(input, alarms);
+        }
+
+        // 1. Position estimate and link monitor (dead-reckon through short gaps).
+        let (pos, vel) = self.estimate(input);
+        alarms.lost_link = self.link_lost;
+
+        // 2. Commands.
+        if let Some(c) = input.command {
+            self.command(c, input, &pos, &vel, &mut alarms);
+        }
+
+        // A pending resume leaves the hold once the vehicle faces along the leg again.
+        self.try_resume(t);
+
+        // 3. Link-loss failsafe.
+        if self.link_lost && self.is_flying_route() {
+            let action = self.mission.failsafe.on_lost_link;
+            self.failsafe(action, t, &pos, FallbackCause::Breach);
+        }
+
+        // 4. Reference.
+        let mut r = self.reference_point(t);
+        if self.state == FlightState::PreFlight && r.phase != Phase::Before {
+            self.started_at = Some(t);
+            self.set_state(t, FlightState::Follow);
+        }
+        let leg = self.leg_index(r.phase);
+
+        // 5. Margin monitor on the active leg.
+        let (cross_track, half_width) = self.leg_geometry(usize::from(leg), &pos);
+        let before = self.margin.level();
+        let reading = self.margin.update(
+            cross_track,
+            self.mission.budget.e_pos,
+            half_width,
+            &self.mission.failsafe,
+        );
+        if reading.level != before && self.state != FlightState::PreFlight {
+            self.events.push(
+                t,
+                EventKind::Margin {
+                    level: reading.level,
+                    usage: reading.usage,
+                },
+            );
+        }
+        if self.state == FlightState::PreFlight {
+            self.margin = MarginMonitor::new();
+        }
+        alarms.margin = if self.state == FlightState::PreFlight {
+            MarginLevel::Normal
+        } else {
+            reading.level
+        };
+        if alarms.margin == MarginLevel::Breach && !self.breach_handled && self.is_flying_route() {
+            self.breach_handled = true;
+            let action = self.mission.failsafe.on_breach;
+            self.failsafe(action, t, &pos, FallbackCause::Breach);
+            r = self.reference_point(t);
+        }
+
+        // 6. Separation: predicted at the nominal altitude of the route.
+        let nominal = [pos[0], pos[1], r.pos[2]];
+        let approach = separation::predict(
+            &self.mission,
+            input.neighbours,
+            self.lost,
+            &nominal,
+            &vel,
+            t,
+        );
+        let predicted_separation = approach.map_or(f32::INFINITY, |a| a.distance);
+        let conflict = predicted_separation < self.mission.failsafe.separation;
+        alarms.conflict = conflict;
+        // Clearing needs 1.5 × the separation (hysteresis: a conflict found at the edge of the
+        // horizon must not flicker away when the layer change slows the closing speed).
+        let clear = predicted_separation >= CLEAR_FACTOR * self.mission.failsafe.separation;
+        self.separation_logic(t, conflict, clear, approach);
+
+        // 7. Altitude layer and completion.
+        let r = self.apply_altitude(r, t);
+        if matches!(
+            self.state,
+            FlightState::Follow | FlightState::Fallback | FlightState::Return
+        ) && r.phase == Phase::After
+        {
+            let radius = ARRIVAL_RADIUS.max(self.mission.budget.e_pos);
+            if vec3::dist(&pos, &r.pos) <= radius {
+                self.set_state(t, FlightState::Done);
+            }
+        }
+
+        // 8. Tracker.
+        let velocity_setpoint = match self.state {
+            FlightState::PreFlight | FlightState::Rejected => [0.0; 3],
+            _ => self.tracker.command(&r.pos, &r.vel, &pos, &vel),
+        };
+        self.u_last = velocity_setpoint;
+        StepOutput {
+            velocity_setpoint,
+            reference: r.pos,
+            reference_velocity: r.vel,
+            state: self.state,
+            alarms,
+            cross_track,
+            leg,
+            usage: reading.usage,
+            predicted_separation,
+        }
+    }
+
+    fn idle_output(&self, input: &StepInput<'_>, alarms: Alarms) -> StepOutput {
+        StepOutput {
+            velocity_setpoint: [0.0; 3],
+            reference: input.position,
+            reference_velocity: [0.0; 3],
+            state: self.state,
+            alarms,
+            cross_track: 0.0,
+            leg: 0,
+            usage: 0.0,
+            predicted_separation: f32::INFINITY,
+        }
+    }
+
+    /// Whether the vehicle is on its route (where failsafes apply) rather than already in one.
+    fn is_flying_route(&self) -> bool {
+        matches!(self.state, FlightState::Follow | FlightState::Fallback)
+    }
+
+    /// The position estimate: the input when fresh; otherwise dead reckoning with the vehicle
+    /// line of Eq. (4) driven by our own last setpoint (the vehicle's autopilot keeps following
+    /// it), from the last estimate.
+    fn estimate(&mut self, input: &StepInput<'_>) -> ([f32; 3], [f32; 3]) {
+        let t = input.t;
+        let dt = (t - self.last_t).clamp(0.0, 1.0);
+        self.last_t = t;
+        let valid = input
+            .position
+            .iter()
+            .chain(input.velocity.iter())
+            .all(|x| x.is_finite());
+        if input.fresh && valid {
+            if self.link_lost {
+                self.link_lost = false;
+                self.events.push(t, EventKind::LinkRestored);
+            }
+            self.last_fix = Some(t);
+            self.est = (input.position, input.velocity);
+            return self.est;
+        }
+        let since = self.last_fix.unwrap_or(self.started_at.unwrap_or(t));
+        if !self.link_lost
+            && self.state != FlightState::PreFlight
+            && t - since > self.mission.failsafe.lost_link_timeout
+        {
+            self.link_lost = true;
+            self.events.push(t, EventKind::LinkLost);
+            warn!("link lost");
+        }
+        if self.last_fix.is_none() {
+            return (input.position, [0.0; 3]);
+        }
+        let (p, v) = self.est;
+        let tau_v = self.mission.profile.tau_v.max(1e-3);
+        let dv = vec3::scale(&vec3::sub(&self.u_last, &v), dt / tau_v);
+        self.est = (vec3::add(&p, &vec3::scale(&v, dt)), vec3::add(&v, &dv));
+        self.est
+    }
+
+    /// The reference at mission time `t`, honouring holds and the hold time offset.
+    fn reference_point(&mut self, t: f32) -> RefPoint {
+        if let (FlightState::Hold, Some((p, since))) = (self.state, self.hold) {
+            let phase = self
+                .reference
+                .at(&self.mission.route, self.hold_route_time())
+                .phase;
+            let (pos, vel) =
+                hold::hold_pattern(&self.mission.profile, &p, self.hold_angle, t - since);
+            return RefPoint {
+                pos,
+                vel,
+                phase: if phase == Phase::After {
+                    Phase::OnLeg(self.leg_index(phase))
+                } else {
+                    phase
+                },
+            };
+        }
+        self.reference.at(&self.mission.route, t - self.time_offset)
+    }
+
+    fn hold_route_time(&self) -> f32 {
+        self.hold.map_or(0.0, |(_, since)| since - self.time_offset)
+    }
+
+    /// Replaces the reference altitude by the commanded layer, slewing at [`LAYER_RATE`].
+    fn apply_altitude(&mut self, mut r: RefPoint, _t: f32) -> RefPoint {
+        // The fallback layer holds while the cause lasts, including after arrival.
+        let overriding = self.fallback != FallbackCause::Off
+            && !matches!(self.state, FlightState::Follow | FlightState::Return);
+        let target = if overriding {
+            self.layer_altitude(self.mission.layers.fallback)
+                .unwrap_or(r.pos[2])
+        } else {
+            r.pos[2]
+        };
+        if !self.z_cmd.is_finite() {
+            self.z_cmd = r.pos[2];
+        }
+        let dz_max = LAYER_RATE * self.mission.profile.period;
+        let dz = target - self.z_cmd;
+        let before = self.z_cmd;
+        if dz.abs() <= dz_max && !overriding {
+            // On the route's own altitude profile: pass it through with its velocity.
+            self.z_cmd = target;
+        } else {
+            self.z_cmd += vec3::clampf(dz, -dz_max, dz_max);
+            r.vel[2] = (self.z_cmd - before) / self.mission.profile.period;
+        }
+        if overriding != self.layer_override {
+            // Logged when the target layer changes (fallback on or off), not on arrival.
+            self.layer_override = overriding;
+            self.events
+                .push(self.last_t, EventKind::Layer { altitude: target });
+        }
+        r.pos[2] = self.z_cmd;
+        r
+    }
+
+    fn leg_index(&self, phase: Phase) -> u16 {
+        match phase {
+            Phase::OnLeg(i) => i,
+            Phase::Before => 0,
+            Phase::After => {
+                u16::try_from(self.mission.route.len().saturating_sub(2)).unwrap_or(u16::MAX)
+            }
+        }
+    }
+
+    /// Horizontal distance of `x` from the centreline of leg `i`, and the leg's half-width.
+    /// Cross-track is measured horizontally: a layer change is not a corridor excursion.
+    fn one_leg(&self, i: usize, x: &[f32; 3]) -> Option<(f32, f32)> {
+        let route = &self.mission.route;
+        let flat = |p: &[f32; 3]| [p[0], p[1], 0.0];
+        let a = route.get(i)?;
+        let b = route.get(i + 1)?;
+        Some((
+            crate::geometry::segment_distance(&flat(x), &flat(&a.pos), &flat(&b.pos)),
+            a.half_width,
+        ))
+    }
+
+    /// The corridor the vehicle is in around leg `i`: the corridors of consecutive legs overlap
+    /// at their shared waypoint, so the position is judged against whichever of the previous,
+    /// current and next leg leaves it the most room (a turn that swings wide past a waypoint is
+    /// still inside the next leg's corridor). Returns (cross-track, half-width) of that leg.
+    fn leg_geometry(&self, i: usize, x: &[f32; 3]) -> (f32, f32) {
+        let sigma = self.mission.budget.e_pos;
+        let room = |(xte, hw): (f32, f32)| hw - sigma - xte;
+        let mut best: Option<(f32, f32)> = None;
+        for j in [i.checked_sub(1), Some(i), Some(i + 1)]
+            .into_iter()
+            .flatten()
+        {
+            if let Some(c) = self.one_leg(j, x)
+                && best.is_none_or(|b| room(c) > room(b))
+            {
+                best = Some(c);
+            }
+        }
+        match (best, self.mission.route.get(i)) {
+            (Some(b), _) => b,
+            (None, Some(a)) => (
+                vec3::dist(&[x[0], x[1], 0.0], &[a.pos[0], a.pos[1], 0.0]),
+                a.half_width,
+            ),
+            (None, None) => (0.0, f32::INFINITY),
+        }
+    }
+}
