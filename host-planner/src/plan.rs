@@ -54,6 +54,8 @@ pub struct PlanParams {
     /// The separation minimum written into the blobs for the onboard monitor, m. Default
     /// `2 · e_pos` (two vehicles' position errors).
     pub onboard_separation_m: Option<f64>,
+    /// Prediction horizon of the onboard separation monitor, s.
+    pub onboard_horizon_s: f64,
 }
 
 impl Default for PlanParams {
@@ -72,6 +74,7 @@ impl Default for PlanParams {
             contingencies: true,
             improve_rounds: 300,
             onboard_separation_m: None,
+            onboard_horizon_s: 1.0,
         }
     }
 }
@@ -111,6 +114,7 @@ impl PlanParams {
         if let Some(v) = self.onboard_separation_m {
             pos("onboard_separation_m", v)?;
         }
+        pos("onboard_horizon_s", self.onboard_horizon_s)?;
         Ok(())
     }
 }

@@ -344,6 +344,9 @@ pub struct TimedWaypoint {
     pub node: Option<NodeId>,
 }
 
+/// Seconds a vehicle is taken to need between the ground and its layer at the base.
+pub const GROUND_TRANSITION_S: f64 = 3.0;
+
 /// One vehicle's timed schedule.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Schedule {
@@ -372,15 +375,30 @@ pub struct Schedule {
 }
 
 impl Schedule {
-    /// The trajectory as a piecewise-linear track.
+    /// The trajectory as a piecewise-linear track, with the climb out of and the descent into
+    /// the base modelled as [`GROUND_TRANSITION_S`] seconds from / to the ground at the first /
+    /// last waypoint, so that launches and landings at the shared base are separated in time
+    /// whatever the layers.
     pub fn track(&self) -> Track {
-        Track {
-            points: self
-                .waypoints
-                .iter()
-                .map(|w| TrackPoint { t: w.t, pos: w.pos })
-                .collect(),
+        let mut points = Vec::with_capacity(self.waypoints.len() + 2);
+        if let Some(f) = self.waypoints.first() {
+            points.push(TrackPoint {
+                t: f.t - GROUND_TRANSITION_S,
+                pos: [f.pos[0], f.pos[1], 0.0],
+            });
         }
+        points.extend(
+            self.waypoints
+                .iter()
+                .map(|w| TrackPoint { t: w.t, pos: w.pos }),
+        );
+        if let Some(l) = self.waypoints.last() {
+            points.push(TrackPoint {
+                t: l.t + GROUND_TRANSITION_S,
+                pos: [l.pos[0], l.pos[1], 0.0],
+            });
+        }
+        Track { points }
     }
 }
 
@@ -616,7 +634,8 @@ mod tests {
         assert_eq!(s.waypoints[3].node, Some(1));
         assert_eq!(s.waypoints[0].half_width, 13.75);
         assert_eq!(s.length_m, 50.0);
-        assert_eq!(s.track().points[3].pos, [100.0, 0.0, 30.0]);
+        assert_eq!(s.track().points[4].pos, [100.0, 0.0, 30.0]);
+        assert_eq!(s.track().points[5].pos, [100.0, 0.0, 0.0]);
         assert!(build(&g, &samples, &[0], vec![], spec).is_err());
     }
 }

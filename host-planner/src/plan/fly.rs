@@ -10,6 +10,9 @@
 use serde::Serialize;
 use sortie_sim::{Campaign, Fleet, GustConfig, Obstacle, SimConfig, World, WorldOptions};
 
+/// Cross-track errors are measured exactly up to this, metres.
+pub const CROSS_TRACK_CAP_M: f64 = 50.0;
+
 /// Settings of a simulation campaign over a plan.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FlyOptions {
@@ -66,7 +69,7 @@ pub fn world(obstacles: &[Vec<[f64; 2]>]) -> Result<World, String> {
 /// Flies `blobs` over `world` `options.runs` times in parallel.
 pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
     let cfg0 = SimConfig::default();
-    let fleet = Fleet::from_blobs(blobs, cfg0.cross_track_cap).map_err(|e| e.to_string())?;
+    let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
     let mut cfg = SimConfig {
         seed: options.seed,
         ..cfg0

@@ -838,8 +838,18 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         });
     }
 
-    // Blobs.
+    // Blobs. Onboard, a vehicle that predicts a conflict climbs or descends to its fallback
+    // layer; so that it does not evade into a layer other vehicles fly, the blobs also carry
+    // the midpoints between consecutive planned layers (used by no plan) as fallbacks.
     let t = Instant::now();
+    let mut blob_layers = layers.clone();
+    let mut sorted = layers.clone();
+    sorted.sort_by(f64::total_cmp);
+    for w in sorted.windows(2) {
+        if blob_layers.len() < sortie_core::config::MAX_LAYERS {
+            blob_layers.push(0.5 * (w[0] + w[1]));
+        }
+    }
     let ctx = FleetContext {
         origin: sortie_core::mission::GeoOrigin {
             lat_e7: (frame.origin_lat() * 1e7).round() as i32,
@@ -853,11 +863,15 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
             e_wind: budget.e_wind_m as f32,
             et1: et1 as f32,
         },
-        layers: &layers,
+        layers: &blob_layers,
         roadmap: &build.roadmap,
         base,
+        // The plan separates the vehicles in time, space and layer; the onboard predictor is
+        // the last line against unplanned deviations, so it looks only 1 s ahead (a longer
+        // horizon sends vehicles to their fallback layer on planned, separated crossings).
         failsafe: sortie_core::mission::FailsafeConfig {
             separation: onboard_sep as f32,
+            horizon: params.onboard_horizon_s as f32,
             ..Default::default()
         },
     };
