@@ -23,13 +23,21 @@ const ATTRIBUTION: &str =
 const MARKER: &str = ".sortie-demo";
 /// Simulated flights.
 const RUNS: u64 = 20;
+/// The demo's configuration: Bubeneč's streets are narrower than twice the paper's 13.75 m
+/// buffer, so the demo assumes a better geo-referenced map (`Nph` = 1: e_map = 2 m, et1 =
+/// 9.75 m); the position error stays the paper's. Written next to the map as `demo.toml`.
+const CONFIG: &str = "# sortie demo: the paper's budget with a map geo-referenced to 2 m (Nph = 1)\n[budget]\nn_ph = 1.0\n";
 
 /// Arguments of `sortie demo` (none).
 #[derive(Debug, clap::Args)]
 pub struct Args {}
 
 fn ours(name: &str) -> bool {
-    output::is_plan_file(name) || name == MAP_NAME || name == MARKER || name == "simulation.json"
+    output::is_plan_file(name)
+        || name == MAP_NAME
+        || name == MARKER
+        || name == "simulation.json"
+        || name == "demo.toml"
 }
 
 /// Runs `sortie demo`.
@@ -56,11 +64,16 @@ pub fn run(_args: Args) -> anyhow::Result<()> {
         b"written by `sortie demo`; safe to delete\n",
     )?;
     std::fs::write(dir.join(MAP_NAME), MAP)?;
-    println!("sortie demo: 4 fixed-wing UAVs over Prague Bubeneč (144 buildings)");
+    std::fs::write(dir.join("demo.toml"), CONFIG)?;
+    println!(
+        "sortie demo: 4 multirotor UAVs over Prague Bubeneč (144 buildings), map geo-referenced to 2 m"
+    );
     println!("  map: {ATTRIBUTION}");
 
     let mut inputs = PlanInputs::new(dir.join(MAP_NAME), 4);
     inputs.progress = false;
+    inputs.profile = "multirotor".into();
+    inputs.config = Some(dir.join("demo.toml"));
     let p = plan::plan(&inputs).context("planning the demo mission")?;
     let summary = plan::report::summary(&p.report, "sortie-demo");
     let mut files = p.files(&summary);
