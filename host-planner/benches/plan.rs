@@ -83,7 +83,10 @@ fn main() {
         let p = last.expect("a plan");
         print!("{map:<24} {m:>4} {:>6}", p.report.roadmap_nodes);
         for (i, _) in names.iter().enumerate() {
-            print!(" {:>12.1}", median(stage_runs.iter().map(|r| r[i].1).collect()));
+            print!(
+                " {:>12.1}",
+                median(stage_runs.iter().map(|r| r[i].1).collect())
+            );
         }
         // Simulation throughput of this fleet.
         let world = fly::world(&p.obstacles_enu).expect("world");
