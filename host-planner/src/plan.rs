@@ -40,6 +40,10 @@ pub struct PlanParams {
     /// Iterations of the min-max search per run (it also stops after half as many without
     /// improvement).
     pub solver_iterations: u64,
+    /// `--division urd|kvrd`: GA generations of each region's TSP (re-)solve.
+    pub region_tsp_generations: u64,
+    /// `--division urd|kvrd`: most NEA node exchanges.
+    pub nea_max_exchanges: usize,
     /// Largest polyline simplification of the routes, m (never above half an edge's clearance).
     pub simplify_tolerance_m: f64,
     /// Fraction of `vmax` held in reserve when timing the schedules (a vehicle behind its
@@ -68,6 +72,8 @@ impl Default for PlanParams {
             traffic_buffer_m: 30.0,
             solver_time_s: 10.0,
             solver_iterations: 12,
+            region_tsp_generations: 200,
+            nea_max_exchanges: 200,
             simplify_tolerance_m: 0.5,
             speed_margin: 0.15,
             accel_margin: 0.2,

@@ -169,3 +169,32 @@ fn fixed_wing_flights_on_leeds_campus() {
     );
     assert_eq!(v.separation_loss_runs, 0);
 }
+
+#[test]
+fn region_division_plans_visit_every_target_once() {
+    for division in [
+        sortie_planner::plan::Division::Urd,
+        sortie_planner::plan::Division::Kvrd,
+    ] {
+        let dir = temp_dir(&format!("div-{division:?}"));
+        let mut i = sortie_planner::plan::PlanInputs::new(
+            sortie_tests::data_path("maps/leeds-campus.geojson"),
+            3,
+        );
+        i.profile = "multirotor".into();
+        i.division = division;
+        i.config = Some(config_for("leeds-campus.geojson", &dir));
+        let p = sortie_planner::plan::plan(&i).unwrap();
+        let mut v: Vec<u32> = p.schedules.iter().flat_map(|s| s.visits.clone()).collect();
+        let n = v.len();
+        v.sort_unstable();
+        v.dedup();
+        assert_eq!(n, p.report.targets_feasible, "{division:?}");
+        assert_eq!(v.len(), n, "{division:?}");
+        assert!(p.report.unresolved_conflicts.is_empty());
+        assert!(
+            p.report.notes.iter().any(|s| s.contains("NEA")),
+            "{division:?}"
+        );
+    }
+}

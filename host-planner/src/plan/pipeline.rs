@@ -640,10 +640,54 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
                 .collect()
         }
         Division::Urd | Division::Kvrd => {
-            return Err(PlanError::Input(format!(
-                "--division {}: region division is not available in this build; use --division minmax",
-                inputs.division.name()
-            )));
+            // Region division over the target positions (matrix indices 1..n), one TSP per
+            // region from the base, then NEA (node exchange) to equalise the tour times.
+            let pos: Vec<[f64; 2]> = (1..n)
+                .map(|i| build.roadmap.nodes[stops[keep[i]] as usize].pos)
+                .collect();
+            let (regions, adjacency) = if inputs.division == Division::Urd {
+                (
+                    tours::urd(&pos, map.area, m),
+                    Some(tours::strip_adjacency(m)),
+                )
+            } else {
+                (tours::kvrd(&pos, m, inputs.seed).0, None)
+            };
+            let regions: Vec<Vec<usize>> = regions
+                .into_iter()
+                .map(|r| r.into_iter().map(|i| i + 1).collect())
+                .collect();
+            if let Some(k) = regions.iter().position(Vec::is_empty) {
+                return Err(PlanError::Input(format!(
+                    "--division {}: region {} holds no target; use fewer vehicles or --division minmax",
+                    inputs.division.name(),
+                    k + 1
+                )));
+            }
+            let opts = tours::NeaOptions {
+                adjacency,
+                tsp: tours::TspOptions {
+                    time_limit: Duration::from_secs_f64(params.solver_time_s),
+                    seed: inputs.seed,
+                    max_generations: Some(params.region_tsp_generations),
+                    stall_generations: Some(40),
+                    ..tours::TspOptions::default()
+                },
+                max_exchanges: params.nea_max_exchanges,
+                ..tours::NeaOptions::default()
+            };
+            let res = tours::nea(&matrix, &vec![Some(0); m], regions, &opts);
+            notes.push(format!(
+                "{} + NEA: {} exchange(s), spread {:.1} s, stop {:?}",
+                inputs.division.name(),
+                res.exchanges.len(),
+                res.spread,
+                res.stop
+            ));
+            res.tours
+                .into_iter()
+                .map(|t| t.order.into_iter().filter(|&i| i != 0).collect())
+                .collect()
         }
     };
     // Matrix index → roadmap node.

@@ -19,7 +19,9 @@ pub fn temp_dir(tag: &str) -> PathBuf {
 /// stays the paper's (CEP 2 m × 2), which is what the simulation flies with.
 /// The solver budget is kept small so the tests stay fast.
 pub fn config_for(map: &str, dir: &std::path::Path) -> PathBuf {
-    let mut text = String::from("[plan]\nsolver_iterations = 6\nimprove_rounds = 100\n");
+    let mut text = String::from(
+        "[plan]\nsolver_iterations = 6\nimprove_rounds = 100\nregion_tsp_generations = 20\nnea_max_exchanges = 10\n",
+    );
     if map.starts_with("prague") || map.starts_with("kirchberg") {
         text.push_str("[budget]\nn_ph = 1.0\n");
     }
