@@ -68,7 +68,7 @@ impl Default for PlanParams {
             separation_m: None,
             vertical_separation_m: 20.0,
             launch_interval_s: None,
-            launch_slots: 3,
+            launch_slots: 8,
             traffic_buffer_m: 30.0,
             solver_time_s: 10.0,
             solver_iterations: 12,
