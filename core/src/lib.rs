@@ -20,6 +20,7 @@ pub mod config;
 pub mod events;
 pub mod geometry;
 pub mod margin;
+pub mod mavlink;
 pub mod mission;
 pub mod reference;
 pub mod replan;
