@@ -19,8 +19,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlanParams {
-    /// Horizontal separation between our vehicles, m. Default `2 · (e_pos + e_wind)`: each
-    /// vehicle may be off its schedule by its position error plus the wind allowance.
+    /// Horizontal separation between our vehicles, m. Default `2 · (e_pos + e_wind + vmax·τx)`:
+    /// each vehicle may be off its schedule by its position error, the wind allowance and the
+    /// tracker's lag at full speed.
     pub separation_m: Option<f64>,
     /// Vertical separation, m: vehicles on layers this far apart are separated. Also the
     /// spacing of the altitude layers inside the band (nominal first).
@@ -39,8 +40,17 @@ pub struct PlanParams {
     /// Iterations of the min-max search per run (it also stops after half as many without
     /// improvement).
     pub solver_iterations: u64,
+    /// `--division urd|kvrd`: GA generations of each region's TSP (re-)solve.
+    pub region_tsp_generations: u64,
+    /// `--division urd|kvrd`: most NEA node exchanges.
+    pub nea_max_exchanges: usize,
     /// Largest polyline simplification of the routes, m (never above half an edge's clearance).
     pub simplify_tolerance_m: f64,
+    /// Fraction of `vmax` held in reserve when timing the schedules (a vehicle behind its
+    /// reference can only catch up if the reference is slower than the vehicle can fly).
+    pub speed_margin: f64,
+    /// Fraction of `amax` held in reserve when timing the schedules.
+    pub accel_margin: f64,
     /// Precompute the loss-of-one-vehicle contingencies.
     pub contingencies: bool,
     /// Improvement moves per re-allocated contingency tour.
@@ -48,6 +58,8 @@ pub struct PlanParams {
     /// The separation minimum written into the blobs for the onboard monitor, m. Default
     /// `2 · e_pos` (two vehicles' position errors).
     pub onboard_separation_m: Option<f64>,
+    /// Prediction horizon of the onboard separation monitor, s.
+    pub onboard_horizon_s: f64,
 }
 
 impl Default for PlanParams {
@@ -56,14 +68,19 @@ impl Default for PlanParams {
             separation_m: None,
             vertical_separation_m: 20.0,
             launch_interval_s: None,
-            launch_slots: 3,
+            launch_slots: 8,
             traffic_buffer_m: 30.0,
-            solver_time_s: 30.0,
-            solver_iterations: 400,
+            solver_time_s: 10.0,
+            solver_iterations: 12,
+            region_tsp_generations: 200,
+            nea_max_exchanges: 200,
             simplify_tolerance_m: 0.5,
+            speed_margin: 0.15,
+            accel_margin: 0.2,
             contingencies: true,
-            improve_rounds: 2000,
+            improve_rounds: 300,
             onboard_separation_m: None,
+            onboard_horizon_s: 1.0,
         }
     }
 }
@@ -92,9 +109,18 @@ impl PlanParams {
         if !(self.simplify_tolerance_m.is_finite() && self.simplify_tolerance_m >= 0.0) {
             return Err("[plan] simplify_tolerance_m: must be ≥ 0".into());
         }
+        for (name, v) in [
+            ("speed_margin", self.speed_margin),
+            ("accel_margin", self.accel_margin),
+        ] {
+            if !(0.0..0.9).contains(&v) {
+                return Err(format!("[plan] {name} = {v}: must be in [0, 0.9)"));
+            }
+        }
         if let Some(v) = self.onboard_separation_m {
             pos("onboard_separation_m", v)?;
         }
+        pos("onboard_horizon_s", self.onboard_horizon_s)?;
         Ok(())
     }
 }

@@ -1,5 +1,13 @@
 //! `sortie simulate <BLOB>...`: fly mission blobs together in the simulation harness and print
 //! the metrics. Thin: decoding is `sortie_core`, flying and reporting are `sortie_sim`.
+//!
+//! `sortie simulate <DIR>`: a plan directory from `sortie plan` — the fleet from its
+//! `vehicle-<k>.sortie` blobs, the true obstacles from its `plan.geojson`, GPS error (`--cep`),
+//! the paper's gust and the map error at the error budget's levels, `--runs N` seeded runs in
+//! parallel (`sortie_planner::plan::fly`). A run *collides* when a vehicle comes closer than
+//! `e_map` to a mapped obstacle (the true one may be `e_map` closer); a *loss of separation* is
+//! two airborne vehicles closer than the blobs' onboard separation minimum. Exit code 1 when
+//! any run collides or loses separation.
 
 use std::path::PathBuf;
 
@@ -9,9 +17,12 @@ use sortie_sim::{Fleet, GpsConfig, GustConfig, SimConfig, WindConfig, World, rep
 /// Arguments of `sortie simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Mission blobs to fly together (one per vehicle).
-    #[arg(required = true, value_name = "BLOB")]
+    /// Mission blobs to fly together (one per vehicle), or one plan directory.
+    #[arg(required = true, value_name = "BLOB|DIR")]
     blobs: Vec<PathBuf>,
+    /// Plan-directory mode: number of seeded runs, in parallel.
+    #[arg(long, default_value_t = 20)]
+    runs: u64,
     /// Seed of every random stream (GPS error, gust sides, turbulence).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -56,6 +67,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.cep
         );
     }
+    if args.blobs.len() == 1 && args.blobs[0].is_dir() {
+        return simulate_dir(&args);
+    }
     let names: Vec<String> = args.blobs.iter().map(|p| p.display().to_string()).collect();
     let mut blobs = Vec::with_capacity(args.blobs.len());
     for (path, name) in args.blobs.iter().zip(&names) {
@@ -98,6 +112,77 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         print!(
             "{}",
             report::metrics_table(&metrics, &names, !world.obstacles().is_empty())
+        );
+    }
+    Ok(())
+}
+
+/// `sortie simulate <DIR>`.
+fn simulate_dir(args: &Args) -> anyhow::Result<()> {
+    use sortie_planner::plan::fly;
+    let dir = &args.blobs[0];
+    let d = fly::load_plan_dir(dir).map_err(anyhow::Error::msg)?;
+    let world = fly::world(&d.obstacles_enu).map_err(anyhow::Error::msg)?;
+    let t0 = std::time::Instant::now();
+    let v = fly::fly(
+        d.blobs,
+        &world,
+        fly::FlyOptions {
+            runs: args.runs,
+            seed: args.seed,
+            gps_cep_m: args.cep,
+            gust_accel: GustConfig::PAPER.accel,
+            steady_wind: args.wind.map_or([0.0; 3], |(speed, dir)| {
+                WindConfig::from_speed_direction(speed, dir).steady
+            }),
+            e_map_m: d.e_map_m,
+            separation_m: d.separation_m,
+        },
+    )
+    .map_err(anyhow::Error::msg)?;
+    let secs = t0.elapsed().as_secs_f64();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "{}: {} runs in {secs:.2} s ({:.1} runs/s, {:.2e} vehicle-steps/s)",
+            dir.display(),
+            args.runs,
+            args.runs as f64 / secs.max(1e-9),
+            v.vehicle_steps as f64 / secs.max(1e-9)
+        );
+        println!(
+            "  collisions (closer than e_map = {:.2} m to a mapped obstacle): {} run(s)",
+            d.e_map_m, v.collision_runs
+        );
+        println!(
+            "  losses of separation (< {:.2} m): {} run(s); incomplete: {}",
+            d.separation_m, v.separation_loss_runs, v.incomplete_runs
+        );
+        println!(
+            "  min clearance {:.2} m, min separation {}, max cross-track {:.2} m",
+            v.min_clearance_m,
+            v.min_separation_m
+                .map_or("n/a".into(), |s| format!("{s:.2} m")),
+            v.max_cross_track_m
+        );
+        for r in &v.campaign.runs {
+            println!(
+                "  run {:>3} seed {:>20}: clearance {:>7.2} m, separation {:>7}, cross-track {:>6.2} m{}",
+                r.index,
+                r.seed,
+                r.min_clearance,
+                r.min_separation.map_or("n/a".into(), |s| format!("{s:.2}")),
+                r.max_cross_track,
+                if r.completed { "" } else { ", incomplete" }
+            );
+        }
+    }
+    if v.collision_runs > 0 || v.separation_loss_runs > 0 {
+        bail!(
+            "{} run(s) collided and {} lost separation",
+            v.collision_runs,
+            v.separation_loss_runs
         );
     }
     Ok(())

@@ -10,6 +10,9 @@
 use serde::Serialize;
 use sortie_sim::{Campaign, Fleet, GustConfig, Obstacle, SimConfig, World, WorldOptions};
 
+/// Cross-track errors are measured exactly up to this, metres.
+pub const CROSS_TRACK_CAP_M: f64 = 50.0;
+
 /// Settings of a simulation campaign over a plan.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FlyOptions {
@@ -21,6 +24,8 @@ pub struct FlyOptions {
     pub gps_cep_m: f64,
     /// Gust acceleration, m/s² (0: none).
     pub gust_accel: f64,
+    /// Steady wind, ENU m/s (the direction the air moves to).
+    pub steady_wind: [f64; 3],
     /// Map error, m.
     pub e_map_m: f64,
     /// Separation minimum, m.
@@ -64,12 +69,13 @@ pub fn world(obstacles: &[Vec<[f64; 2]>]) -> Result<World, String> {
 /// Flies `blobs` over `world` `options.runs` times in parallel.
 pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
     let cfg0 = SimConfig::default();
-    let fleet = Fleet::from_blobs(blobs, cfg0.cross_track_cap).map_err(|e| e.to_string())?;
+    let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
     let mut cfg = SimConfig {
         seed: options.seed,
         ..cfg0
     };
     cfg.gps.cep = options.gps_cep_m;
+    cfg.wind.steady = options.steady_wind;
     cfg.wind.gust = (options.gust_accel > 0.0).then_some(GustConfig {
         accel: options.gust_accel,
         ..GustConfig::PAPER
@@ -110,6 +116,84 @@ pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<Fl
         max_cross_track_m,
         vehicle_steps: campaign.vehicle_steps,
         campaign,
+    })
+}
+
+/// A plan directory read back for simulation.
+#[derive(Debug, Clone)]
+pub struct PlanDir {
+    /// `vehicle-1.sortie`, `vehicle-2.sortie`, ... in order.
+    pub blobs: Vec<Vec<u8>>,
+    /// The mapped obstacles' outer rings (from `plan.geojson`, layer `obstacle`), ENU metres in
+    /// the blobs' frame.
+    pub obstacles_enu: Vec<Vec<[f64; 2]>>,
+    /// The map error of the blobs' budget, m.
+    pub e_map_m: f64,
+    /// The onboard separation minimum of the blobs, m.
+    pub separation_m: f64,
+}
+
+/// Reads the blobs and the true obstacles of a plan directory.
+pub fn load_plan_dir(dir: &std::path::Path) -> Result<PlanDir, String> {
+    let mut blobs = Vec::new();
+    for k in 1.. {
+        let p = dir.join(format!("vehicle-{k}.sortie"));
+        if !p.exists() {
+            break;
+        }
+        blobs.push(std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?);
+    }
+    let Some(first) = blobs.first() else {
+        return Err(format!(
+            "{}: no vehicle-1.sortie: not a plan directory",
+            dir.display()
+        ));
+    };
+    let m = sortie_core::mission::decode(first)
+        .map_err(|e| format!("{}: vehicle-1.sortie is rejected: {e:?}", dir.display()))?;
+    let frame = crate::map::Frame::new(
+        f64::from(m.origin.lon_e7) * 1e-7,
+        f64::from(m.origin.lat_e7) * 1e-7,
+    );
+    let gj = dir.join("plan.geojson");
+    let text = std::fs::read_to_string(&gj).map_err(|e| format!("{}: {e}", gj.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", gj.display()))?;
+    let mut obstacles_enu = Vec::new();
+    for (i, f) in v
+        .get("features")
+        .and_then(serde_json::Value::as_array)
+        .ok_or_else(|| format!("{}: no features", gj.display()))?
+        .iter()
+        .enumerate()
+    {
+        if f.pointer("/properties/layer")
+            .and_then(serde_json::Value::as_str)
+            != Some("obstacle")
+        {
+            continue;
+        }
+        let ring = f
+            .pointer("/geometry/coordinates/0")
+            .and_then(serde_json::Value::as_array)
+            .ok_or_else(|| format!("{}: feature {i}: obstacle without a ring", gj.display()))?;
+        let mut pts = Vec::with_capacity(ring.len());
+        for c in ring {
+            let (Some(lon), Some(lat)) = (
+                c.get(0).and_then(serde_json::Value::as_f64),
+                c.get(1).and_then(serde_json::Value::as_f64),
+            ) else {
+                return Err(format!("{}: feature {i}: bad coordinate", gj.display()));
+            };
+            pts.push(frame.to_enu(lon, lat));
+        }
+        obstacles_enu.push(pts);
+    }
+    Ok(PlanDir {
+        blobs,
+        obstacles_enu,
+        e_map_m: f64::from(m.budget.e_map),
+        separation_m: f64::from(m.failsafe.separation),
     })
 }
 
@@ -175,6 +259,7 @@ mod tests {
                 seed: 1,
                 gps_cep_m: 2.0,
                 gust_accel: 0.1,
+                steady_wind: [0.0; 3],
                 e_map_m: 6.0,
                 separation_m: 8.0,
             },

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use geo::{Contains, Distance, Euclidean};
+use geo::Contains;
 use serde_json::{Value, json};
 
 use super::fleet::{self, ContingencyPlan, FleetPlan, FleetSetup, Router};
@@ -189,6 +189,8 @@ pub struct Plan {
     pub budget: ErrorBudget,
     /// The onboard separation minimum written in the blobs, m.
     pub onboard_separation_m: f64,
+    /// Roadmap node positions, ENU metres (index = node id).
+    pub node_positions: Vec<[f64; 2]>,
 }
 
 impl Plan {
@@ -518,6 +520,29 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
             }
         }
     }
+    // A vehicle that cannot stop turns around at a dead end only if the node has room for the
+    // turn circle (SPEC: et2(0) = b1 + 2·rmin); otherwise the target is infeasible.
+    if !profile.hover_capable() {
+        let need = crate::budget::et2(0.0, profile.vmin, profile.vmax, profile.amax);
+        let r = &build.roadmap;
+        targets.retain(|&n| {
+            let node = &r.nodes[n as usize];
+            let dead_end = r.adjacency[n as usize].len() <= 1;
+            if dead_end && node.clearance < need {
+                infeasible.push(InfeasibleTarget {
+                    index: n as usize,
+                    lonlat: to_ll(node.pos),
+                    reason: format!(
+                        "dead end with clearance {:.2} m: a vehicle with vmin {} m/s needs et2(0) = {need:.2} m to turn around",
+                        node.clearance, profile.vmin
+                    ),
+                });
+                false
+            } else {
+                true
+            }
+        });
+    }
     timings.push("base+targets", t);
 
     // Travel times.
@@ -615,10 +640,54 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
                 .collect()
         }
         Division::Urd | Division::Kvrd => {
-            return Err(PlanError::Input(format!(
-                "--division {}: region division is not available in this build; use --division minmax",
-                inputs.division.name()
-            )));
+            // Region division over the target positions (matrix indices 1..n), one TSP per
+            // region from the base, then NEA (node exchange) to equalise the tour times.
+            let pos: Vec<[f64; 2]> = (1..n)
+                .map(|i| build.roadmap.nodes[stops[keep[i]] as usize].pos)
+                .collect();
+            let (regions, adjacency) = if inputs.division == Division::Urd {
+                (
+                    tours::urd(&pos, map.area, m),
+                    Some(tours::strip_adjacency(m)),
+                )
+            } else {
+                (tours::kvrd(&pos, m, inputs.seed).0, None)
+            };
+            let regions: Vec<Vec<usize>> = regions
+                .into_iter()
+                .map(|r| r.into_iter().map(|i| i + 1).collect())
+                .collect();
+            if let Some(k) = regions.iter().position(Vec::is_empty) {
+                return Err(PlanError::Input(format!(
+                    "--division {}: region {} holds no target; use fewer vehicles or --division minmax",
+                    inputs.division.name(),
+                    k + 1
+                )));
+            }
+            let opts = tours::NeaOptions {
+                adjacency,
+                tsp: tours::TspOptions {
+                    time_limit: Duration::from_secs_f64(params.solver_time_s),
+                    seed: inputs.seed,
+                    max_generations: Some(params.region_tsp_generations),
+                    stall_generations: Some(40),
+                    ..tours::TspOptions::default()
+                },
+                max_exchanges: params.nea_max_exchanges,
+                ..tours::NeaOptions::default()
+            };
+            let res = tours::nea(&matrix, &vec![Some(0); m], regions, &opts);
+            notes.push(format!(
+                "{} + NEA: {} exchange(s), spread {:.1} s, stop {:?}",
+                inputs.division.name(),
+                res.exchanges.len(),
+                res.spread,
+                res.stop
+            ));
+            res.tours
+                .into_iter()
+                .map(|t| t.order.into_iter().filter(|&i| i != 0).collect())
+                .collect()
         }
     };
     // Matrix index → roadmap node.
@@ -640,7 +709,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     let separation = Separation {
         horizontal_m: params
             .separation_m
-            .unwrap_or(2.0 * (budget.e_pos_m + budget.e_wind_m)),
+            .unwrap_or(2.0 * (budget.e_pos_m + budget.e_wind_m + profile.vmax * profile.tau_x)),
         vertical_m: params.vertical_separation_m,
     };
     let layers = deconflict::altitude_layers(
@@ -665,6 +734,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         roadmap: &build.roadmap,
         base,
         profile: &profile,
+        timing_profile: fleet::timing_profile(&profile, params.speed_margin, params.accel_margin),
         wind,
         layers: layers.clone(),
         separation,
@@ -673,13 +743,19 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         simplify_tolerance_m: params.simplify_tolerance_m,
         half_width_extra_m: budget.e_pos_m + budget.e_wind_m,
         traffic: traffic_tracks,
-        uturn: fleet::UTURN_LOOPS,
+        uturn: fleet::uturn_loops(&profile),
     };
     let index: BTreeMap<NodeId, usize> = stops.iter().enumerate().map(|(i, &n)| (n, i)).collect();
     let router = MatrixRouter { tt: &tt, index };
     let vehicles: Vec<usize> = (0..m).collect();
     let fp: FleetPlan = fleet::schedule_fleet(&setup, &router, &vehicles, &tours_nodes)
         .map_err(|e| stage("schedules")(e.0))?;
+    let tight: usize = fp.schedules.iter().map(|s| s.tight_uturns).sum();
+    if tight > 0 {
+        notes.push(format!(
+            "{tight} U-turn(s) at nodes too tight for a turning loop (clearance below et2(0)); flown with the smallest loop, inside the buffer margin"
+        ));
+    }
     for s in &fp.schedules {
         profile
             .endurance
@@ -806,8 +882,18 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         });
     }
 
-    // Blobs.
+    // Blobs. Onboard, a vehicle that predicts a conflict climbs or descends to its fallback
+    // layer; so that it does not evade into a layer other vehicles fly, the blobs also carry
+    // the midpoints between consecutive planned layers (used by no plan) as fallbacks.
     let t = Instant::now();
+    let mut blob_layers = layers.clone();
+    let mut sorted = layers.clone();
+    sorted.sort_by(f64::total_cmp);
+    for w in sorted.windows(2) {
+        if blob_layers.len() < sortie_core::config::MAX_LAYERS {
+            blob_layers.push(0.5 * (w[0] + w[1]));
+        }
+    }
     let ctx = FleetContext {
         origin: sortie_core::mission::GeoOrigin {
             lat_e7: (frame.origin_lat() * 1e7).round() as i32,
@@ -821,11 +907,15 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
             e_wind: budget.e_wind_m as f32,
             et1: et1 as f32,
         },
-        layers: &layers,
+        layers: &blob_layers,
         roadmap: &build.roadmap,
         base,
+        // The plan separates the vehicles in time, space and layer; the onboard predictor is
+        // the last line against unplanned deviations, so it looks only 1 s ahead (a longer
+        // horizon sends vehicles to their fallback layer on planned, separated crossings).
         failsafe: sortie_core::mission::FailsafeConfig {
             separation: onboard_sep as f32,
+            horizon: params.onboard_horizon_s as f32,
             ..Default::default()
         },
     };
@@ -933,7 +1023,6 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     let figures = figures(&build, &obstacles_enu, &buffers_enu, &fp, base, &rep);
     timings.push("exports", t);
     timings.total_ms = t_all.elapsed().as_secs_f64() * 1e3;
-    let _ = Euclidean.distance(geo::Point::new(0.0, 0.0), geo::Point::new(0.0, 0.0));
 
     Ok(Plan {
         report: rep,
@@ -946,6 +1035,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         obstacles_enu,
         budget,
         onboard_separation_m: onboard_sep,
+        node_positions: build.roadmap.nodes.iter().map(|n| n.pos).collect(),
     })
 }
 
