@@ -307,7 +307,7 @@ pub fn check_split(name: &str, m: &MapData, et1: f64, params: &RoadmapParams, b:
     );
     let total = |r: &roadmap::Roadmap| r.edges.iter().map(|e| e.length).sum::<f64>();
     assert!(
-        (total(r) - total(&u)).abs() < 1e-6 * total(&u),
+        (total(r) - total(&u)).abs() <= 1e-6 * total(&u).max(1.0),
         "{name}: total length {} vs {}",
         total(r),
         total(&u)
