@@ -7,6 +7,9 @@ use crate::cargo;
 /// Target triple of the companion MCU (Cortex-M4F).
 pub const MCU_TARGET: &str = "thumbv7em-none-eabihf";
 
+/// Seed of the property tests in CI.
+const PROPTEST_SEED: &str = "20261214";
+
 /// Runs every CI step in order, stopping at the first failure.
 pub fn run() -> Result<()> {
     step("fmt", cargo().args(["fmt", "--all", "--check"]))?;
@@ -36,10 +39,14 @@ pub fn run() -> Result<()> {
             "warnings",
         ]),
     )?;
-    step(
-        "tests",
-        cargo().args(["test", "--workspace", "--exclude", "sortie-firmware"]),
-    )?;
+    // Property tests draw from a fixed seed in CI so a run is reproducible; set
+    // PROPTEST_RNG_SEED yourself to explore other seeds (proptest prints failing inputs).
+    let mut tests = cargo();
+    tests.args(["test", "--workspace", "--exclude", "sortie-firmware"]);
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        tests.env("PROPTEST_RNG_SEED", PROPTEST_SEED);
+    }
+    step("tests", &mut tests)?;
     step(
         "core for the MCU",
         cargo().args([
