@@ -189,6 +189,21 @@ impl TargetSet {
     }
 }
 
+/// The infeasibility of a target lying inside a buffered obstacle, if it does.
+fn inside_buffer(
+    t: &TargetPoint,
+    enu: [f64; 2],
+    p: &Point<f64>,
+    buffered: &[Polygon<f64>],
+) -> Option<InfeasibleTarget> {
+    let k = buffered.iter().position(|poly| poly.intersects(p))?;
+    Some(InfeasibleTarget {
+        id: t.id.clone(),
+        enu,
+        reason: format!("inside buffered obstacle {k}"),
+    })
+}
+
 /// Snaps targets to the roadmap. `to_enu(lon, lat)` converts to the map's local ENU frame;
 /// `buffered` are the buffered obstacles (ENU). A target inside one is infeasible; otherwise it
 /// goes to the nearest node whose straight connection crosses no buffered obstacle, if that node
@@ -204,12 +219,8 @@ pub fn snap(
     for t in points {
         let enu = to_enu(t.lonlat[0], t.lonlat[1]);
         let p = Point::new(enu[0], enu[1]);
-        if let Some(k) = buffered.iter().position(|poly| poly.intersects(&p)) {
-            set.infeasible.push(InfeasibleTarget {
-                id: t.id.clone(),
-                enu,
-                reason: format!("inside buffered obstacle {k}"),
-            });
+        if let Some(infeasible) = inside_buffer(t, enu, &p, buffered) {
+            set.infeasible.push(infeasible);
             continue;
         }
         let mut by_distance: Vec<(f64, NodeId)> = roadmap
@@ -267,12 +278,8 @@ pub fn snap_to_edges(
     for t in points {
         let enu = to_enu(t.lonlat[0], t.lonlat[1]);
         let p = Point::new(enu[0], enu[1]);
-        if let Some(k) = buffered.iter().position(|poly| poly.intersects(&p)) {
-            set.infeasible.push(InfeasibleTarget {
-                id: t.id.clone(),
-                enu,
-                reason: format!("inside buffered obstacle {k}"),
-            });
+        if let Some(infeasible) = inside_buffer(t, enu, &p, buffered) {
+            set.infeasible.push(infeasible);
             continue;
         }
         // (distance, edge, segment, foot point), nearest first.
