@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use serde_json::Value;
 use sortie_core::mission::GeoOrigin;
+use sortie_planner::map::Frame;
 use sortie_sim::{Obstacle, World, WorldOptions};
 
 /// Runs `sortie plan --map MAP --vehicles N --seed S --out OUT` and returns vehicle 1's blob.
@@ -40,38 +41,13 @@ pub fn run_plan(map: &Path, vehicles: usize, seed: u64, out: &Path) -> Result<Pa
     Ok(blob)
 }
 
-/// WGS84 semi-major axis, m, and first eccentricity squared.
-const A: f64 = 6_378_137.0;
-const E2: f64 = (1.0 / 298.257_223_563) * (2.0 - 1.0 / 298.257_223_563);
-
-fn ecef(lon: f64, lat: f64) -> [f64; 3] {
-    let (sl, cl) = lon.to_radians().sin_cos();
-    let (sp, cp) = lat.to_radians().sin_cos();
-    let n = A / (1.0 - E2 * sp * sp).sqrt();
-    [n * cp * cl, n * cp * sl, n * (1.0 - E2) * sp]
-}
-
-/// East/north metres of a surface point in the tangent frame at `(lon0, lat0)`: the same
-/// ellipsoid → ECEF → ENU conversion as the planner's ingest (DESIGN.md "Units").
-fn to_enu(lon0: f64, lat0: f64, lon: f64, lat: f64) -> [f64; 2] {
-    let o = ecef(lon0, lat0);
-    let p = ecef(lon, lat);
-    let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-    let (sl, cl) = lon0.to_radians().sin_cos();
-    let (sp, cp) = lat0.to_radians().sin_cos();
-    [
-        -sl * d[0] + cl * d[1],
-        -sp * cl * d[0] - sp * sl * d[1] + cp * d[2],
-    ]
-}
-
-fn ring(v: &Value, origin: (f64, f64)) -> Option<Vec<[f64; 2]>> {
+fn ring(v: &Value, frame: &Frame) -> Option<Vec<[f64; 2]>> {
     v.as_array()?
         .iter()
         .map(|p| {
             let lon = p.get(0)?.as_f64()?;
             let lat = p.get(1)?.as_f64()?;
-            Some(to_enu(origin.0, origin.1, lon, lat))
+            Some(frame.to_enu(lon, lat))
         })
         .collect()
 }
@@ -84,7 +60,8 @@ pub fn world(plan_geojson: &Path, origin: &GeoOrigin) -> Result<World> {
         .with_context(|| format!("reading {}", plan_geojson.display()))?;
     let doc: Value = serde_json::from_str(&text)
         .with_context(|| format!("{}: not JSON", plan_geojson.display()))?;
-    let o = (
+    // The planner's own ellipsoid → ENU conversion, at the blob's origin.
+    let frame = Frame::new(
         f64::from(origin.lon_e7) * 1e-7,
         f64::from(origin.lat_e7) * 1e-7,
     );
@@ -111,7 +88,7 @@ pub fn world(plan_geojson: &Path, origin: &GeoOrigin) -> Result<World> {
             ),
         };
         for p in polygons {
-            let outer = p.get(0).and_then(|r| ring(r, o)).with_context(|| {
+            let outer = p.get(0).and_then(|r| ring(r, &frame)).with_context(|| {
                 format!("{}: obstacle feature {i}: bad ring", plan_geojson.display())
             })?;
             if outer.len() >= 3 {
@@ -133,9 +110,10 @@ mod tests {
     #[test]
     fn enu_of_the_origin_is_zero_and_scales_are_right() {
         let (lon0, lat0) = (-1.55, 53.81);
-        assert_eq!(to_enu(lon0, lat0, lon0, lat0), [0.0, 0.0]);
+        let frame = Frame::new(lon0, lat0);
+        assert_eq!(frame.to_enu(lon0, lat0), [0.0, 0.0]);
         // 0.001° of latitude ≈ 111.3 m at 53.8° N; 0.001° of longitude ≈ 65.9 m.
-        let [e, n] = to_enu(lon0, lat0, lon0 + 0.001, lat0 + 0.001);
+        let [e, n] = frame.to_enu(lon0 + 0.001, lat0 + 0.001);
         assert!((n - 111.3).abs() < 0.5, "{n}");
         assert!((e - 65.9).abs() < 0.5, "{e}");
     }
