@@ -356,6 +356,74 @@ impl StateGraph {
         self.head.len()
     }
 
+    /// The states of the largest strongly connected component of the transition graph (ties:
+    /// the one found first): from any of them every other can be reached, so a vehicle that
+    /// arrives at a target in one of them can always go on to any target it can arrive at in
+    /// one of them. Iterative Tarjan, linear in states + transitions.
+    pub(crate) fn largest_scc(&self) -> Vec<bool> {
+        let n = self.n_states();
+        const UNSEEN: u32 = u32::MAX;
+        let mut index = vec![UNSEEN; n];
+        let mut low = vec![0u32; n];
+        let mut on_stack = vec![false; n];
+        let mut stack: Vec<u32> = Vec::new();
+        // Call stack: (state, next transition to look at).
+        let mut calls: Vec<(u32, u32)> = Vec::new();
+        let mut next_index = 0u32;
+        let mut best: Vec<u32> = Vec::new();
+        for root in 0..n as u32 {
+            if index[root as usize] != UNSEEN {
+                continue;
+            }
+            calls.push((root, self.trans_start[root as usize]));
+            index[root as usize] = next_index;
+            low[root as usize] = next_index;
+            next_index += 1;
+            stack.push(root);
+            on_stack[root as usize] = true;
+            while let Some(&mut (v, ref mut k)) = calls.last_mut() {
+                let end = self.trans_start[v as usize + 1];
+                if *k < end {
+                    let w = self.trans_to[*k as usize];
+                    *k += 1;
+                    if index[w as usize] == UNSEEN {
+                        index[w as usize] = next_index;
+                        low[w as usize] = next_index;
+                        next_index += 1;
+                        stack.push(w);
+                        on_stack[w as usize] = true;
+                        calls.push((w, self.trans_start[w as usize]));
+                    } else if on_stack[w as usize] {
+                        low[v as usize] = low[v as usize].min(index[w as usize]);
+                    }
+                    continue;
+                }
+                calls.pop();
+                if let Some(&(parent, _)) = calls.last() {
+                    low[parent as usize] = low[parent as usize].min(low[v as usize]);
+                }
+                if low[v as usize] == index[v as usize] {
+                    let mut comp = Vec::new();
+                    while let Some(w) = stack.pop() {
+                        on_stack[w as usize] = false;
+                        comp.push(w);
+                        if w == v {
+                            break;
+                        }
+                    }
+                    if comp.len() > best.len() {
+                        best = comp;
+                    }
+                }
+            }
+        }
+        let mut live = vec![false; n];
+        for d in best {
+            live[d as usize] = true;
+        }
+        live
+    }
+
     /// The states arriving at node `v`, in the roadmap's slot order.
     pub(crate) fn arriving_at(&self, v: NodeId) -> std::ops::Range<u32> {
         self.adj_start[v as usize]..self.adj_start[v as usize + 1]

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use crate::roadmap::{EdgeId, NodeId, Roadmap};
 use crate::timing::{VehicleProfile, Wind};
 
-use dijkstra::{Scratch, best_arrival, search};
+use dijkstra::{Scratch, best_arrival, search, search_from_state};
 use graph::{NO_SLOT, StateGraph};
 
 pub use graph::required_clearance;
@@ -111,6 +111,9 @@ pub struct TravelTimes {
     arrival_slot: Vec<u8>,
     /// Per source, the predecessor slot of every state.
     trees: Vec<u8>,
+    /// For tours ([`all_pairs_continuing`]): the states a leg may arrive at a target in (the
+    /// largest strongly connected part of the state graph), and the node exempt from it.
+    continuing: Option<(Vec<bool>, NodeId)>,
 }
 
 /// Computes the turn-aware travel times between all pairs of `targets` (pass
@@ -121,6 +124,33 @@ pub fn all_pairs(
     profile: &VehicleProfile,
     wind: &Wind,
     objective: Objective,
+) -> Result<TravelTimes, PathsError> {
+    all_pairs_impl(roadmap, targets, profile, wind, objective, false)
+}
+
+/// [`all_pairs`] for tours that start and end at `targets[0]` (the base) and chain legs: every
+/// leg into another target arrives in a state from which the vehicle can go on with a turn its
+/// clearance allows (the largest strongly connected part of the state graph), so a tour never
+/// strands a vehicle that cannot stop at a dead end or make it reverse on the spot. Targets that
+/// cannot be arrived at that way come out unreachable. Legs into the base (landing) may arrive
+/// along any edge. Use [`TravelTimes::path_after`] to chain the legs.
+pub fn all_pairs_continuing(
+    roadmap: &Roadmap,
+    targets: &[NodeId],
+    profile: &VehicleProfile,
+    wind: &Wind,
+    objective: Objective,
+) -> Result<TravelTimes, PathsError> {
+    all_pairs_impl(roadmap, targets, profile, wind, objective, true)
+}
+
+fn all_pairs_impl(
+    roadmap: &Roadmap,
+    targets: &[NodeId],
+    profile: &VehicleProfile,
+    wind: &Wind,
+    objective: Objective,
+    continuing: bool,
 ) -> Result<TravelTimes, PathsError> {
     let n_nodes = roadmap.nodes.len();
     if let Some((index, &node)) = targets
@@ -135,6 +165,14 @@ pub fn all_pairs(
         });
     }
     let graph = StateGraph::build(roadmap, profile, wind, objective).map_err(PathsError::Graph)?;
+    let continuing = match (continuing, targets.first()) {
+        (true, Some(&base)) => Some((graph.largest_scc(), base)),
+        _ => None,
+    };
+    let live_for = |v: NodeId| match &continuing {
+        Some((live, base)) if v != *base => Some(live.as_slice()),
+        _ => None,
+    };
     let n = targets.len();
     let ns = graph.n_states();
     let mut time = vec![f32::INFINITY; n * n];
@@ -157,7 +195,9 @@ pub fn all_pairs(
                         if v == targets[i] {
                             t_row[j] = 0.0;
                             e_row[j] = 0.0;
-                        } else if let Some((slot, d)) = best_arrival(&graph, v, &scratch.cost) {
+                        } else if let Some((slot, d)) =
+                            best_arrival(&graph, v, &scratch.cost, live_for(v))
+                        {
                             let [t, e] = scratch.acc[d as usize];
                             t_row[j] = t + graph.leg_time;
                             e_row[j] = e + graph.leg_energy;
@@ -180,6 +220,7 @@ pub fn all_pairs(
         graph,
         arrival_slot,
         trees,
+        continuing,
     })
 }
 
@@ -258,6 +299,57 @@ impl TravelTimes {
                 return None;
             }
             d = self.graph.arriving_at(tail).start + p as u32;
+        }
+        None
+    }
+
+    /// The path from target `i` to target `j` for a vehicle that reached target `i` along the
+    /// roadmap edge `arrived_by`: its first move must be a turn the node's clearance allows after
+    /// that edge (a vehicle that cannot stop cannot reverse on the spot at a narrow node). The
+    /// matrix's own path is used when its first turn is allowed; otherwise a search runs from the
+    /// arrival state. `None` when no allowed continuation reaches `j`.
+    pub fn path_after(&self, arrived_by: EdgeId, i: usize, j: usize) -> Option<Path> {
+        let (src, dst) = (self.targets[i], self.targets[j]);
+        if src == dst {
+            return self.path(i, j);
+        }
+        let g = &self.graph;
+        let d0 = g
+            .arriving_at(src)
+            .find(|&d| g.edge_of[d as usize] == arrived_by)?;
+        let moves = g.trans_start[d0 as usize] as usize..g.trans_start[d0 as usize + 1] as usize;
+        if let Some(p) = self.path(i, j) {
+            let first = p.edges.first().copied();
+            let allowed = g.trans_to[moves.clone()]
+                .iter()
+                .any(|&d| Some(g.edge_of[d as usize]) == first && g.tail[d as usize] == src);
+            if allowed {
+                return Some(p);
+            }
+        }
+        let mut scratch = Scratch::new(g);
+        let mut pred = vec![u32::MAX; g.n_states()];
+        search_from_state(g, d0, &mut scratch, &mut pred);
+        let live = match &self.continuing {
+            Some((live, base)) if dst != *base => Some(live.as_slice()),
+            _ => None,
+        };
+        let (_, mut d) = best_arrival(g, dst, &scratch.cost, live)?;
+        if !scratch.cost[d as usize].is_finite() {
+            return None;
+        }
+        let mut edges = Vec::new();
+        let mut nodes = vec![dst];
+        for _ in 0..=g.n_states() {
+            edges.push(g.edge_of[d as usize]);
+            nodes.push(g.tail[d as usize]);
+            let p = pred[d as usize];
+            if p == u32::MAX {
+                edges.reverse();
+                nodes.reverse();
+                return (nodes[0] == src).then_some(Path { nodes, edges });
+            }
+            d = p;
         }
         None
     }

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::contingency;
 use crate::deconflict::{self, Deconfliction, FixedTrack, FlightOption, Separation};
-use crate::roadmap::{NodeId, Roadmap};
+use crate::roadmap::{EdgeId, NodeId, Roadmap};
 use crate::schedule::{self, ProfileSample, RoadPath, Schedule, TimingSpec};
 use crate::timing::profile::VehicleProfile;
 use crate::timing::speed_profile::SpeedProfile;
@@ -26,6 +26,13 @@ pub trait Router {
     fn path(&self, from: NodeId, to: NodeId) -> Option<RoadPath>;
     /// The travel time from `from` to `to`, s (`INFINITY` if unreachable).
     fn time(&self, from: NodeId, to: NodeId) -> f64;
+    /// The path from `from` to `to` for a vehicle that reached `from` along `arrived_by`: its
+    /// first turn must be one the vehicle can fly after that edge. The default ignores the
+    /// arrival (right for a vehicle that can stop and turn on the spot).
+    fn path_after(&self, arrived_by: Option<EdgeId>, from: NodeId, to: NodeId) -> Option<RoadPath> {
+        let _ = arrived_by;
+        self.path(from, to)
+    }
 }
 
 /// Everything the fleet stage needs besides the tours.
@@ -136,14 +143,18 @@ pub fn tour_path<R: Router>(
         if w[0] == w[1] {
             continue;
         }
-        let leg = router.path(w[0], w[1]).ok_or_else(|| {
-            FleetError(format!(
-                "vehicle {}: no path from node {} to node {}",
-                vehicle + 1,
-                w[0],
-                w[1]
-            ))
-        })?;
+        // Each leg continues from the edge the previous one arrived along, so a vehicle that
+        // cannot stop never has to reverse on the spot at a target.
+        let leg = router
+            .path_after(path.edges.last().copied(), w[0], w[1])
+            .ok_or_else(|| {
+                FleetError(format!(
+                    "vehicle {}: no path from node {} to node {} that continues from the edge it arrived along",
+                    vehicle + 1,
+                    w[0],
+                    w[1]
+                ))
+            })?;
         path.extend(&leg)
             .map_err(|e| FleetError(format!("vehicle {}: {e}", vehicle + 1)))?;
     }

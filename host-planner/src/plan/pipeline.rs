@@ -20,7 +20,7 @@ use crate::export::{kml, plan_geojson, plan_svg};
 use crate::map::{self, LoadOptions, MapData};
 use crate::mission::{self, FleetContext};
 use crate::paths::{self, TravelTimes};
-use crate::roadmap::{self, NodeId, RoadmapBuild};
+use crate::roadmap::{self, EdgeId, NodeId, RoadmapBuild};
 use crate::schedule::{RoadPath, Schedule};
 use crate::timing::profile::VehicleProfile;
 use crate::timing::wind::Wind;
@@ -254,6 +254,47 @@ impl Router for MatrixRouter<'_> {
             _ => f64::INFINITY,
         }
     }
+    fn path_after(&self, arrived_by: Option<EdgeId>, from: NodeId, to: NodeId) -> Option<RoadPath> {
+        let Some(e) = arrived_by else {
+            return self.path(from, to);
+        };
+        let (i, j) = (*self.index.get(&from)?, *self.index.get(&to)?);
+        self.tt.path_after(e, i, j).map(|p| RoadPath {
+            nodes: p.nodes,
+            edges: p.edges,
+        })
+    }
+}
+
+/// "N infeasible: K × reason; …" with each distinct reason once (most frequent first) and
+/// the first target it applies to.
+fn infeasible_summary(infeasible: &[InfeasibleTarget]) -> String {
+    if infeasible.is_empty() {
+        return "no target was given".into();
+    }
+    let mut by_reason: Vec<(&str, usize, usize)> = Vec::new();
+    for t in infeasible {
+        // Group by the reason's text before its first number-specific part.
+        let key = t
+            .reason
+            .split(" with clearance")
+            .next()
+            .unwrap_or(&t.reason);
+        match by_reason.iter_mut().find(|(k, _, _)| *k == key) {
+            Some(r) => r.1 += 1,
+            None => by_reason.push((key, 1, t.index)),
+        }
+    }
+    by_reason.sort_by(|a, b| b.1.cmp(&a.1));
+    let parts: Vec<String> = by_reason
+        .iter()
+        .map(|(k, n, first)| format!("{n} × {k} (first: target {first})"))
+        .collect();
+    format!(
+        "all {} target(s) are infeasible: {}",
+        infeasible.len(),
+        parts.join("; ")
+    )
 }
 
 fn progress(on: bool, msg: &str) {
@@ -554,7 +595,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     let wind = Wind::CALM;
     let mut stops: Vec<NodeId> = vec![base];
     stops.extend(&targets);
-    let tt = paths::all_pairs(
+    let tt = paths::all_pairs_continuing(
         &build.roadmap,
         &stops,
         &profile,
@@ -571,14 +612,19 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
             infeasible.push(InfeasibleTarget {
                 index: i - 1,
                 lonlat: to_ll(build.roadmap.nodes[n as usize].pos),
-                reason: "no flyable path from and back to the base (turn or clearance limits)"
+                reason: "no flyable path from and back to the base that can be continued after \
+                         arriving (turn or clearance limits)"
                     .into(),
             });
         }
     }
     let feasible = keep.len() - 1;
     if feasible == 0 {
-        return Err(PlanError::Input("no feasible target to visit".into()));
+        return Err(PlanError::Input(format!(
+            "no feasible target to visit for the {} profile: {}",
+            profile.name,
+            infeasible_summary(&infeasible)
+        )));
     }
     if m > feasible {
         return Err(PlanError::Input(format!(
