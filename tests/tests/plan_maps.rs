@@ -7,9 +7,10 @@
 //! `SORTIE_E2E_RUNS` (default 100) seeded simulated flights with GPS error (CEP 2 m), the
 //! paper's gust and the map error `e_map` have zero collisions and zero losses of separation.
 //!
-//! The simulated fleet is the multirotor profile: the fixed-wing's bare-minimum-speed U-turns
-//! at dead ends and target junctions are not yet followed closely enough (see
-//! `notes/issue-6-plan.md`; `fixed_wing_flights_*` below is ignored and states the gap).
+//! Every map is flown with both profiles: multirotors, and the paper's fixed-wing (which cannot
+//! fly slower than 5 m/s, so its tours only arrive at a target along an edge it can go on from
+//! with a turn the node's clearance allows). Kirchberg's streets are too narrow for any
+//! fixed-wing turn; its fixed-wing test checks that the planner refuses with the reason.
 
 mod plan_common;
 
@@ -18,8 +19,8 @@ use sortie_planner::deconflict;
 use sortie_planner::plan::fly;
 use sortie_planner::schedule::Schedule;
 
-fn check_plan(map: &str) {
-    let p = plan_map(map, 4, "multirotor", 7);
+fn check_plan(map: &str, profile: &str) {
+    let p = plan_map(map, 4, profile, 7);
     let et1 = p.report.budget.et1_m;
     // Routes keep et1 from every original obstacle.
     for s in &p.schedules {
@@ -58,6 +59,15 @@ fn check_plan(map: &str) {
                 s.vehicle + 1
             );
         }
+    }
+    // A vehicle that cannot stop only reverses where its turning loop fits the node.
+    for s in &p.schedules {
+        assert_eq!(
+            s.tight_uturns,
+            0,
+            "{map}: vehicle {} has tight U-turns",
+            s.vehicle + 1
+        );
     }
     // No unresolved conflict.
     assert!(
@@ -108,27 +118,47 @@ fn check_plan(map: &str) {
 
 #[test]
 fn prague_bubenec_end_to_end() {
-    check_plan("prague-bubenec.geojson");
+    check_plan("prague-bubenec.geojson", "multirotor");
+}
+
+#[test]
+fn prague_bubenec_fixed_wing_end_to_end() {
+    check_plan("prague-bubenec.geojson", "fixed-wing");
 }
 
 #[test]
 fn leeds_campus_geojson_end_to_end() {
-    check_plan("leeds-campus.geojson");
+    check_plan("leeds-campus.geojson", "multirotor");
+}
+
+#[test]
+fn leeds_campus_geojson_fixed_wing_end_to_end() {
+    check_plan("leeds-campus.geojson", "fixed-wing");
 }
 
 #[test]
 fn leeds_campus_pbf_end_to_end() {
-    check_plan("leeds-campus.osm.pbf");
+    check_plan("leeds-campus.osm.pbf", "multirotor");
+}
+
+#[test]
+fn leeds_campus_pbf_fixed_wing_end_to_end() {
+    check_plan("leeds-campus.osm.pbf", "fixed-wing");
 }
 
 #[test]
 fn kirchberg_end_to_end() {
-    check_plan("kirchberg.osm");
+    check_plan("kirchberg.osm", "multirotor");
 }
 
 #[test]
 fn karhula_end_to_end() {
-    check_plan("karhula.osm.pbf");
+    check_plan("karhula.osm.pbf", "multirotor");
+}
+
+#[test]
+fn karhula_fixed_wing_end_to_end() {
+    check_plan("karhula.osm.pbf", "fixed-wing");
 }
 
 #[test]
@@ -144,30 +174,18 @@ fn same_input_and_seed_give_identical_blobs_and_report() {
 }
 
 #[test]
-#[ignore = "known gap: fixed-wing U-turns and tracker lag (notes/issue-6-plan.md)"]
-fn fixed_wing_flights_on_leeds_campus() {
-    let p = plan_map("leeds-campus.geojson", 4, "fixed-wing", 7);
-    let world = fly::world(&p.obstacles_enu).unwrap();
-    let v = fly::fly(
-        p.blobs.clone(),
-        &world,
-        fly::FlyOptions {
-            runs: runs(),
-            seed: 11,
-            gps_cep_m: 2.0,
-            gust_accel: 0.1,
-            steady_wind: [0.0; 3],
-            e_map_m: p.budget.e_map_m,
-            separation_m: p.onboard_separation_m,
-        },
-    )
-    .unwrap();
-    assert_eq!(
-        v.collision_runs, 0,
-        "min clearance {:.2} m",
-        v.min_clearance_m
-    );
-    assert_eq!(v.separation_loss_runs, 0);
+fn kirchberg_fixed_wing_is_refused_with_the_reason() {
+    // At Nph = 1 every Kirchberg node has under 3.8 m of clearance: no turn a fixed-wing slows
+    // for fits (et2 needs the braking room b1 = 3.75 m plus the turn's excursion).
+    let dir = temp_dir("kirchberg-fw");
+    let mut i =
+        sortie_planner::plan::PlanInputs::new(sortie_tests::data_path("maps/kirchberg.osm"), 4);
+    i.profile = "fixed-wing".into();
+    i.config = Some(config_for("kirchberg.osm", &dir));
+    let err = sortie_planner::plan::plan(&i).unwrap_err().to_string();
+    assert!(err.contains("no feasible target"), "{err}");
+    assert!(err.contains("fixed-wing"), "{err}");
+    assert!(err.contains("turn or clearance limits"), "{err}");
 }
 
 #[test]
