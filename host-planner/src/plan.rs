@@ -10,10 +10,14 @@ pub mod fly;
 pub mod output;
 mod pipeline;
 pub mod report;
+#[cfg(test)]
+mod wind_tests;
 
 pub use pipeline::{Division, Objective, Plan, PlanError, PlanInputs, plan};
 
 use serde::{Deserialize, Serialize};
+
+use crate::timing::wind::Wind;
 
 /// The `[plan]` section of the TOML configuration (every field optional).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -60,6 +64,9 @@ pub struct PlanParams {
     pub onboard_separation_m: Option<f64>,
     /// Prediction horizon of the onboard separation monitor, s.
     pub onboard_horizon_s: f64,
+    /// Known mean wind, `wind = { speed = 4.0, from_deg = 270.0 }` (m/s; the direction it
+    /// blows from, degrees clockwise from north). `--wind` overrides it. Default: calm.
+    pub wind: Option<Wind>,
 }
 
 impl Default for PlanParams {
@@ -81,6 +88,7 @@ impl Default for PlanParams {
             improve_rounds: 300,
             onboard_separation_m: None,
             onboard_horizon_s: 1.0,
+            wind: None,
         }
     }
 }
@@ -121,6 +129,9 @@ impl PlanParams {
             pos("onboard_separation_m", v)?;
         }
         pos("onboard_horizon_s", self.onboard_horizon_s)?;
+        if let Some(w) = &self.wind {
+            w.validate().map_err(|e| format!("[plan] wind: {e}"))?;
+        }
         Ok(())
     }
 }
@@ -155,5 +166,19 @@ mod tests {
         assert!(e.contains("vertical_separation"), "{e}");
         let e = split_plan_section("[plan]\nsolver_time_s = -1.0\n").unwrap_err();
         assert!(e.contains("solver_time_s"), "{e}");
+        let (_, p) =
+            split_plan_section("[plan]\nwind = { speed = 4.0, from_deg = 270.0 }\n").unwrap();
+        assert_eq!(
+            p.wind,
+            Some(Wind {
+                speed: 4.0,
+                from_deg: 270.0
+            })
+        );
+        let e = split_plan_section("[plan]\nwind = { speed = -4.0, from_deg = 270.0 }\n")
+            .unwrap_err();
+        assert!(e.contains("[plan] wind") && e.contains("≥ 0"), "{e}");
+        let e = split_plan_section("[plan]\nwind = { speed = 4.0, from = 270.0 }\n").unwrap_err();
+        assert!(e.contains("from"), "{e}");
     }
 }

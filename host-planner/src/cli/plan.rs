@@ -40,6 +40,11 @@ pub struct Args {
     /// Known traffic: GeoJSON LineStrings with per-vertex times, or CSV id,t,lon,lat,alt.
     #[arg(long)]
     pub traffic: Option<PathBuf>,
+    /// Known mean wind as SPEED,DIR_DEG: m/s and the direction it blows from, degrees clockwise
+    /// from north (as `sortie roadmap --wind` and `sortie simulate --wind`). Overrides the
+    /// configuration's `[plan] wind`. Travel times and schedules then use the wind triangle.
+    #[arg(long, value_name = "SPEED,DIR_DEG")]
+    pub wind: Option<sortie_planner::timing::Wind>,
     /// Seed of every random choice.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -84,6 +89,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         base: args.base,
         targets: args.targets.clone(),
         traffic: args.traffic.clone(),
+        wind: args.wind,
         seed: args.seed,
         allow_conflicts: args.allow_conflicts,
         progress: true,

@@ -55,17 +55,7 @@ fn parse_area(s: &str) -> Result<[f64; 4], String> {
 }
 
 fn parse_wind(s: &str) -> Result<sortie_planner::timing::Wind, String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("expected SPEED,FROM_DEG numbers: {e}"))?;
-    match v[..] {
-        [speed, from_deg] if speed >= 0.0 && speed.is_finite() && from_deg.is_finite() => {
-            Ok(sortie_planner::timing::Wind { speed, from_deg })
-        }
-        _ => Err("expected SPEED,FROM_DEG with SPEED ≥ 0".to_string()),
-    }
+    s.parse()
 }
 
 /// Files this command writes.

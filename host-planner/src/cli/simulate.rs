@@ -2,7 +2,8 @@
 //! the metrics. Thin: decoding is `sortie_core`, flying and reporting are `sortie_sim`.
 //!
 //! `sortie simulate <DIR>`: a plan directory from `sortie plan` — the fleet from its
-//! `vehicle-<k>.sortie` blobs, the true obstacles from its `plan.geojson`, GPS error (`--cep`),
+//! `vehicle-<k>.sortie` blobs, the true obstacles from its `plan.geojson`, the plan's wind
+//! (`report.json`) as the steady wind unless `--wind` overrides it, GPS error (`--cep`),
 //! the paper's gust and the map error at the error budget's levels, `--runs N` seeded runs in
 //! parallel (`sortie_planner::plan::fly`). A run *collides* when a vehicle comes closer than
 //! `e_map` to a mapped obstacle (the true one may be `e_map` closer); a *loss of separation* is
@@ -123,6 +124,15 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
     let dir = &args.blobs[0];
     let d = fly::load_plan_dir(dir).map_err(anyhow::Error::msg)?;
     let world = fly::world(&d.obstacles_enu).map_err(anyhow::Error::msg)?;
+    // The steady wind: `--wind`, else the wind the plan was made for (report.json), else calm.
+    let (steady_wind, wind_from) = match (args.wind, d.wind) {
+        (Some((speed, dir)), _) => (
+            WindConfig::from_speed_direction(speed, dir).steady,
+            format!("{speed} m/s from {dir}° (--wind)"),
+        ),
+        (None, Some(w)) if !w.is_calm() => (fly::steady_wind(&w), format!("{w} (the plan's)")),
+        _ => ([0.0; 3], "calm".to_string()),
+    };
     let t0 = std::time::Instant::now();
     let v = fly::fly(
         d.blobs,
@@ -132,9 +142,7 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
             seed: args.seed,
             gps_cep_m: args.cep,
             gust_accel: GustConfig::PAPER.accel,
-            steady_wind: args.wind.map_or([0.0; 3], |(speed, dir)| {
-                WindConfig::from_speed_direction(speed, dir).steady
-            }),
+            steady_wind,
             e_map_m: d.e_map_m,
             separation_m: d.separation_m,
         },
@@ -151,6 +159,7 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
             args.runs as f64 / secs.max(1e-9),
             v.vehicle_steps as f64 / secs.max(1e-9)
         );
+        println!("  steady wind {wind_from}");
         println!(
             "  collisions (closer than e_map = {:.2} m to a mapped obstacle): {} run(s)",
             d.e_map_m, v.collision_runs

@@ -10,6 +10,8 @@
 use serde::Serialize;
 use sortie_sim::{Campaign, Fleet, GustConfig, Obstacle, SimConfig, World, WorldOptions};
 
+use crate::timing::wind::Wind;
+
 /// Cross-track errors are measured exactly up to this, metres.
 pub const CROSS_TRACK_CAP_M: f64 = 50.0;
 
@@ -66,13 +68,11 @@ pub fn world(obstacles: &[Vec<[f64; 2]>]) -> Result<World, String> {
     World::new(obs, WorldOptions::default()).map_err(|e| e.to_string())
 }
 
-/// Flies `blobs` over `world` `options.runs` times in parallel.
-pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
-    let cfg0 = SimConfig::default();
-    let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
+/// The simulator's configuration for `options` (the campaign's base seed).
+pub fn sim_config(options: &FlyOptions) -> SimConfig {
     let mut cfg = SimConfig {
         seed: options.seed,
-        ..cfg0
+        ..SimConfig::default()
     };
     cfg.gps.cep = options.gps_cep_m;
     cfg.wind.steady = options.steady_wind;
@@ -80,6 +80,68 @@ pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<Fl
         accel: options.gust_accel,
         ..GustConfig::PAPER
     });
+    cfg
+}
+
+/// The steady wind of the simulator (ENU m/s, the direction the air moves to) for a planning
+/// wind (the direction it blows from).
+pub fn steady_wind(w: &Wind) -> [f64; 3] {
+    let [e, n] = w.velocity();
+    [e, n, 0.0]
+}
+
+/// One vehicle's flown and planned times in one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FlownTime {
+    /// Vehicle index (0-based).
+    pub vehicle: usize,
+    /// Launch to done (or to the end of the run), s.
+    pub flown_s: f64,
+    /// First to last waypoint of the blob's route, s.
+    pub planned_s: f64,
+    /// Whether the vehicle completed its route.
+    pub completed: bool,
+    /// Largest true airspeed while airborne, m/s.
+    pub max_airspeed: f64,
+}
+
+/// The runs of [`fly`] (same seeds, same settings) flown again, keeping each vehicle's flown and
+/// planned tour time: does the fleet keep to its schedule?
+pub fn flown_times(
+    blobs: Vec<Vec<u8>>,
+    world: &World,
+    options: FlyOptions,
+) -> Result<Vec<Vec<FlownTime>>, String> {
+    use rayon::prelude::*;
+    let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
+    let cfg = sim_config(&options);
+    Ok((0..options.runs)
+        .into_par_iter()
+        .map(|i| {
+            let c = SimConfig {
+                seed: sortie_sim::seed::run_seed(options.seed, i),
+                ..cfg
+            };
+            sortie_sim::run(&fleet, world, &c)
+                .vehicles
+                .iter()
+                .enumerate()
+                .map(|(k, v)| FlownTime {
+                    vehicle: k,
+                    flown_s: v.flight_time,
+                    planned_s: v.planned_flight_time,
+                    completed: v.completed,
+                    max_airspeed: v.max_airspeed,
+                })
+                .collect()
+        })
+        .collect())
+}
+
+/// Flies `blobs` over `world` `options.runs` times in parallel.
+pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
+    let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
+    let cfg = sim_config(&options);
     let campaign = sortie_sim::monte_carlo(&fleet, world, &cfg, options.runs, options.seed);
     let collision_runs = campaign
         .runs
@@ -131,6 +193,9 @@ pub struct PlanDir {
     pub e_map_m: f64,
     /// The onboard separation minimum of the blobs, m.
     pub separation_m: f64,
+    /// The wind the plan was made for (`report.json`'s `wind`); `None` when the report does not
+    /// record one (a plan from before the field existed).
+    pub wind: Option<Wind>,
 }
 
 /// Reads the blobs and the true obstacles of a plan directory.
@@ -194,7 +259,32 @@ pub fn load_plan_dir(dir: &std::path::Path) -> Result<PlanDir, String> {
         obstacles_enu,
         e_map_m: f64::from(m.budget.e_map),
         separation_m: f64::from(m.failsafe.separation),
+        wind: plan_wind(&dir.join("report.json"))?,
     })
+}
+
+/// The `wind` of a plan's `report.json`: `None` if the file or the field is absent, an error
+/// naming the file if it is not a valid wind.
+fn plan_wind(path: &std::path::Path) -> Result<Option<Wind>, String> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("{}: {e}", path.display())),
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", path.display()))?;
+    let Some(w) = v.get("wind") else {
+        return Ok(None);
+    };
+    let wind: Wind = serde_json::from_value(w.clone()).map_err(|e| {
+        format!(
+            "{}: `wind` is not {{\"speed\": M/S, \"from_deg\": DEG}}: {e}",
+            path.display()
+        )
+    })?;
+    wind.validate()
+        .map_err(|e| format!("{}: `wind`: {e}", path.display()))?;
+    Ok(Some(wind))
 }
 
 #[cfg(test)]

@@ -105,6 +105,9 @@ pub struct PlanInputs {
     pub targets: Option<PathBuf>,
     /// Known traffic file.
     pub traffic: Option<PathBuf>,
+    /// Known mean wind (`--wind`); overrides the configuration's `[plan] wind`. `None`: the
+    /// configuration's, else calm.
+    pub wind: Option<Wind>,
     /// Seed.
     pub seed: u64,
     /// Write the blobs even if conflicts remain.
@@ -126,6 +129,7 @@ impl PlanInputs {
             base: None,
             targets: None,
             traffic: None,
+            wind: None,
             seed: 0,
             allow_conflicts: false,
             progress: false,
@@ -367,6 +371,50 @@ fn nearest_node(
         .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
 }
 
+/// The wind to plan in: `--wind`, else the configuration's `[plan] wind`, else calm. Refused
+/// (naming where it came from) when it is not slower than the airspeed the schedules are timed
+/// at: with a wind `W ≥ va` every ground velocity `air + wind` has a downwind component
+/// `≥ W − va ≥ 0`, so no closed tour can return to the base and every target would be
+/// unreachable.
+fn plan_wind(
+    inputs: &PlanInputs,
+    params: &PlanParams,
+    profile: &VehicleProfile,
+    timing: &VehicleProfile,
+) -> Result<Wind, PlanError> {
+    let (wind, source) = match (inputs.wind, params.wind) {
+        (Some(w), _) => (w, "--wind".to_string()),
+        (None, Some(w)) => (
+            w,
+            format!(
+                "[plan] wind of config {}",
+                inputs
+                    .config
+                    .as_deref()
+                    .map_or(String::new(), |p| p.display().to_string())
+            ),
+        ),
+        (None, None) => return Ok(Wind::CALM),
+    };
+    wind.validate()
+        .map_err(|e| PlanError::Input(format!("{source}: {e}")))?;
+    if wind.speed >= timing.vmax {
+        return Err(PlanError::Input(format!(
+            "{source} {},{}: the wind ({wind}) is not slower than the airspeed the schedules are \
+             timed at, {:.2} m/s (profile `{}`: vmax {} m/s less [plan] speed_margin {}); against \
+             it the vehicle makes no headway, so no tour can return to the base and every \
+             target is unreachable",
+            wind.speed,
+            wind.from_deg,
+            timing.vmax,
+            profile.name,
+            profile.vmax,
+            params.speed_margin
+        )));
+    }
+    Ok(wind)
+}
+
 /// Computes the whole plan in memory. Nothing is written.
 pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     let mut timings = Timings::default();
@@ -403,6 +451,9 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         VehicleProfile::load(&inputs.profile).map_err(|e| PlanError::Input(e.to_string()))?;
     let budget = ErrorBudget::new(&cfg.budget).map_err(|e| PlanError::Input(e.to_string()))?;
     let et1 = budget.et1();
+    let timing_profile =
+        fleet::timing_profile(&profile, params.speed_margin, params.accel_margin);
+    let wind = plan_wind(inputs, &params, &profile, &timing_profile)?;
     let traffic_in = match &inputs.traffic {
         Some(p) => traffic::load(p).map_err(|e| PlanError::Input(e.to_string()))?,
         None => vec![],
@@ -551,7 +602,6 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         inputs.progress,
         &format!("travel times between {} stops", targets.len() + 1),
     );
-    let wind = Wind::CALM;
     let mut stops: Vec<NodeId> = vec![base];
     stops.extend(&targets);
     let tt = paths::all_pairs(
@@ -578,7 +628,17 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     }
     let feasible = keep.len() - 1;
     if feasible == 0 {
-        return Err(PlanError::Input("no feasible target to visit".into()));
+        let why = infeasible.first().map_or(String::new(), |t| {
+            format!(
+                ": all {} are infeasible, e.g. target {} at ({:.6}, {:.6}): {}",
+                infeasible.len(),
+                t.index,
+                t.lonlat[0],
+                t.lonlat[1],
+                t.reason
+            )
+        });
+        return Err(PlanError::Input(format!("no feasible target to visit{why}")));
     }
     if m > feasible {
         return Err(PlanError::Input(format!(
@@ -734,7 +794,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         roadmap: &build.roadmap,
         base,
         profile: &profile,
-        timing_profile: fleet::timing_profile(&profile, params.speed_margin, params.accel_margin),
+        timing_profile,
         wind,
         layers: layers.clone(),
         separation,
@@ -827,6 +887,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
             Objective::Time => "time".into(),
             Objective::Energy => "energy".into(),
         },
+        wind,
         budget: BudgetReport {
             e_map_m: r3(budget.e_map_m),
             e_pos_m: r3(budget.e_pos_m),

@@ -8,6 +8,7 @@ use std::fmt::Write;
 use serde::Serialize;
 
 use crate::deconflict::{Conflict, Deconfliction, Other, Separation};
+use crate::timing::wind::Wind;
 
 /// Error budget as reported.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -140,6 +141,9 @@ pub struct Report {
     pub division: String,
     /// Objective.
     pub objective: String,
+    /// The known mean wind the travel times and schedules were computed in (speed 0: calm);
+    /// `sortie simulate <DIR>` flies it as the steady wind unless told otherwise.
+    pub wind: Wind,
     /// Error budget.
     pub budget: BudgetReport,
     /// Roadmap size.
@@ -277,6 +281,15 @@ pub fn summary(r: &Report, out_dir: &str) -> String {
         "  budget: et1 = {:.2} m (map {:.2} + position {:.2} + wind {:.2}); p_miss {:.4}",
         r.budget.et1_m, r.budget.e_map_m, r.budget.e_pos_m, r.budget.e_wind_m, r.budget.p_miss
     );
+    if r.wind.is_calm() {
+        let _ = writeln!(s, "  wind: calm");
+    } else {
+        let _ = writeln!(
+            s,
+            "  wind: {} (travel times and schedules in ground speeds from the wind triangle)",
+            r.wind
+        );
+    }
     let _ = writeln!(
         s,
         "  roadmap: {} nodes, {} edges; base node {} ({:.6}, {:.6}), snapped {:.1} m",

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 /// A steady horizontal wind. `from_deg` is the meteorological direction the wind blows *from*,
 /// degrees clockwise from north (a north wind, 0°, blows towards the south).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Wind {
     /// Wind speed, m/s.
     pub speed: f64,
@@ -19,6 +20,23 @@ impl Wind {
         speed: 0.0,
         from_deg: 0.0,
     };
+
+    /// Checks that the speed is a finite number ≥ 0 and the direction finite.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.speed.is_finite() && self.speed >= 0.0) {
+            return Err(format!(
+                "wind speed {}: must be a number of m/s ≥ 0",
+                self.speed
+            ));
+        }
+        if !self.from_deg.is_finite() {
+            return Err(format!(
+                "wind direction {}: must be a number of degrees",
+                self.from_deg
+            ));
+        }
+        Ok(())
+    }
 
     /// Whether the wind speed is zero.
     pub fn is_calm(&self) -> bool {
@@ -54,6 +72,36 @@ impl Wind {
     pub fn airspeed_for(&self, ground: f64, dir: [f64; 2]) -> f64 {
         let w = self.velocity();
         (ground * dir[0] - w[0]).hypot(ground * dir[1] - w[1])
+    }
+}
+
+impl std::str::FromStr for Wind {
+    type Err = String;
+
+    /// Parses `SPEED,FROM_DEG` (m/s; the direction the wind blows from, degrees clockwise from
+    /// north), the form of every `--wind` option.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        let [a, b] = parts[..] else {
+            return Err(format!(
+                "`{s}`: expected SPEED,FROM_DEG (m/s, degrees clockwise from north; e.g. 4,270)"
+            ));
+        };
+        let speed: f64 = a
+            .parse()
+            .map_err(|_| format!("`{s}`: wind speed `{a}` is not a number"))?;
+        let from_deg: f64 = b
+            .parse()
+            .map_err(|_| format!("`{s}`: wind direction `{b}` is not a number"))?;
+        let w = Wind { speed, from_deg };
+        w.validate().map_err(|e| format!("`{s}`: {e}"))?;
+        Ok(w)
+    }
+}
+
+impl std::fmt::Display for Wind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} m/s from {}°", self.speed, self.from_deg)
     }
 }
 
@@ -108,6 +156,32 @@ mod tests {
         assert!(w.ground_speed(10.0, [0.0, 1.0]).is_none(), "into the wind");
         assert!(w.ground_speed(10.0, [1.0, 0.0]).is_none(), "crosswind");
         assert!(w.ground_speed(10.0, [0.0, -1.0]).is_some(), "downwind");
+    }
+
+    #[test]
+    fn parses_speed_and_direction_and_refuses_the_rest() {
+        let w: Wind = "4, 270".parse().unwrap();
+        assert_eq!(
+            w,
+            Wind {
+                speed: 4.0,
+                from_deg: 270.0
+            }
+        );
+        assert_eq!(w.to_string(), "4 m/s from 270°");
+        for (bad, says) in [
+            ("abc", "SPEED,FROM_DEG"),
+            ("4", "SPEED,FROM_DEG"),
+            ("4,270,1", "SPEED,FROM_DEG"),
+            ("x,270", "speed `x`"),
+            ("4,west", "direction `west`"),
+            ("-1,90", "≥ 0"),
+            ("inf,90", "≥ 0"),
+            ("4,NaN", "direction"),
+        ] {
+            let e = bad.parse::<Wind>().unwrap_err();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
     }
 
     #[test]
