@@ -371,6 +371,39 @@ fn nearest_node(
         .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
 }
 
+/// Gives every vehicle without a target (matrix indices, the base `0` not listed) the target
+/// whose move to it costs least under `cost` (its out-and-back trip minus what its removal
+/// saves), taken from a tour that keeps at least one. Ties go to the lowest tour, then position.
+/// Returns how many vehicles were filled.
+fn fill_idle(tours: &mut [Vec<usize>], cost: &Matrix) -> usize {
+    let mut filled = 0;
+    for k in 0..tours.len() {
+        if !tours[k].is_empty() {
+            continue;
+        }
+        let mut best: Option<(f64, usize, usize)> = None;
+        for (r, t) in tours.iter().enumerate() {
+            if t.len() < 2 {
+                continue;
+            }
+            for (i, &v) in t.iter().enumerate() {
+                let prev = if i == 0 { 0 } else { t[i - 1] };
+                let next = t.get(i + 1).copied().unwrap_or(0);
+                let saved = cost.get(prev, v) + cost.get(v, next) - cost.get(prev, next);
+                let delta = cost.get(0, v) + cost.get(v, 0) - saved;
+                if best.is_none_or(|b| delta < b.0) {
+                    best = Some((delta, r, i));
+                }
+            }
+        }
+        let Some((_, r, i)) = best else { break };
+        let v = tours[r].remove(i);
+        tours[k].push(v);
+        filled += 1;
+    }
+    filled
+}
+
 /// The wind to plan in: `--wind`, else the configuration's `[plan] wind`, else calm. Refused
 /// (naming where it came from) when it is not slower than the airspeed the schedules are timed
 /// at: with a wind `W ≥ va` every ground velocity `air + wind` has a downwind component
@@ -658,15 +691,24 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         tt.time(keep[i], keep[j]).map_or(f64::INFINITY, f64::from)
     });
     let mut notes: Vec<String> = Vec::new();
-    let objective = match inputs.objective {
-        Objective::Time => MinMaxObjective::LongestTour,
-        Objective::Energy => {
-            let energy = Matrix::from_fn(n, |i, j| {
-                tt.energy(keep[i], keep[j]).map_or(f64::INFINITY, f64::from)
-            });
+    if inputs.objective == Objective::Energy && inputs.division != Division::MinMax {
+        return Err(PlanError::Input(format!(
+            "--objective energy needs --division minmax: --division {} balances tour times \
+             region by region and has no energy objective",
+            inputs.division.name()
+        )));
+    }
+    let energy_matrix = (inputs.objective == Objective::Energy).then(|| {
+        Matrix::from_fn(n, |i, j| {
+            tt.energy(keep[i], keep[j]).map_or(f64::INFINITY, f64::from)
+        })
+    });
+    let objective = match &energy_matrix {
+        None => MinMaxObjective::LongestTour,
+        Some(energy) => {
             let limit = profile.endurance.energy_j.unwrap_or(f64::INFINITY);
             MinMaxObjective::Energy {
-                energy,
+                energy: energy.clone(),
                 endurance: vec![limit; m],
             }
         }
@@ -694,10 +736,27 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
                 "min-max mTSP: longest {:.1} s, total {:.1} s, {} iterations",
                 sol.max_cost, sol.total_cost, sol.iterations
             ));
-            sol.tours
+            if let Some(e) = &sol.energies {
+                notes.push(format!(
+                    "energy objective: {:.1} kJ in total over the travel-time matrix (largest tour {:.1} kJ)",
+                    e.iter().sum::<f64>() / 1e3,
+                    e.iter().copied().fold(0.0, f64::max) / 1e3
+                ));
+            }
+            let mut tours: Vec<Vec<usize>> = sol
+                .tours
                 .into_iter()
                 .map(|t| t.into_iter().filter(|&i| i != 0).collect())
-                .collect()
+                .collect();
+            let filled = fill_idle(&mut tours, energy_matrix.as_ref().unwrap_or(&matrix));
+            if filled > 0 {
+                notes.push(format!(
+                    "{filled} vehicle(s) left without a target by the solver (the least-energy \
+                     allocation saves their trips out of and back into the base) each took the \
+                     target that costs least to move: every vehicle of --vehicles {m} flies"
+                ));
+            }
+            tours
         }
         Division::Urd | Division::Kvrd => {
             // Region division over the target positions (matrix indices 1..n), one TSP per
@@ -1284,4 +1343,23 @@ fn figures(
         ),
         ("fig11-routes.svg".into(), plan_svg::render(&routes, 900.0)),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn idle_vehicles_take_the_cheapest_target_to_move() {
+        // Base 0 and targets 1..=4 on a line at x = 0, 10, 20, 30, 40: one tour visits them all.
+        let d = Matrix::from_fn(5, |i, j| (10.0 * (i as f64 - j as f64)).abs());
+        let mut tours = vec![vec![1, 2, 3, 4], vec![], vec![]];
+        assert_eq!(fill_idle(&mut tours, &d), 2);
+        // On a line removing a target saves nothing, so the cheapest to move is the one nearest
+        // the base (out and back 20 m for 1, then 40 m for 2; 3 and 4 would cost 60 m).
+        assert_eq!(tours, vec![vec![3, 4], vec![1], vec![2]]);
+        let mut one = vec![vec![1], vec![]];
+        assert_eq!(fill_idle(&mut one, &d), 0, "nothing to spare");
+        assert_eq!(one, vec![vec![1], vec![]]);
+    }
 }

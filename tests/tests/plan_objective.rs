@@ -1,0 +1,87 @@
+//! `sortie plan --objective time|energy` end to end (issue 6): the same Leeds campus plan
+//! (3 multirotors, fixed seed) under both objectives. Both are valid — every target once, no
+//! unresolved conflict, every blob decodes — and `report.json` names the objective.
+//!
+//! The energy objective is SPEC's "least total energy" (each tour within the endurance): the
+//! min-max solver minimises the sum of the tours' energies over the energy matrix, where the
+//! time objective minimises the longest tour. So what the energy plan must win is the *total*
+//! energy, not the largest per-vehicle energy (moving targets onto fewer vehicles saves the
+//! trips out of and back into the base, and a min-max plan balances exactly that away).
+//! The solver's energies are matrix energies at `vmax` (the travel-time stage), the report's
+//! the flown profiles' (timed with the speed margins), so the comparison allows 2 %.
+
+mod plan_common;
+
+use plan_common::*;
+use sortie_planner::deconflict;
+use sortie_planner::plan::{self, Objective, Plan, PlanInputs};
+use sortie_planner::schedule::Schedule;
+
+const MAP: &str = "leeds-campus.geojson";
+
+fn leeds(objective: Objective) -> Plan {
+    let dir = temp_dir(&format!("objective-{objective:?}"));
+    let mut i = PlanInputs::new(sortie_tests::data_path(&format!("maps/{MAP}")), 3);
+    i.profile = "multirotor".into();
+    i.config = Some(config_for(MAP, &dir));
+    i.seed = 7;
+    i.objective = objective;
+    plan::plan(&i).unwrap_or_else(|e| panic!("{objective:?}: {e}"))
+}
+
+fn check_valid(p: &Plan, what: &str) {
+    let mut visits: Vec<u32> = p.schedules.iter().flat_map(|s| s.visits.clone()).collect();
+    assert_eq!(visits.len(), p.report.targets_feasible, "{what}: visits");
+    visits.sort_unstable();
+    visits.dedup();
+    assert_eq!(
+        visits.len(),
+        p.report.targets_feasible,
+        "{what}: a target twice"
+    );
+    assert!(
+        p.report.unresolved_conflicts.is_empty(),
+        "{what}: unresolved"
+    );
+    let tracks: Vec<_> = p.schedules.iter().map(Schedule::track).collect();
+    assert!(
+        deconflict::all_conflicts(&tracks, &[], p.report.separation).is_empty(),
+        "{what}: the final tracks conflict"
+    );
+    for (k, b) in p.blobs.iter().enumerate() {
+        let m = sortie_core::mission::decode(b)
+            .unwrap_or_else(|e| panic!("{what}: blob {k} does not decode: {e:?}"));
+        assert_eq!(m.route.len(), p.schedules[k].waypoints.len(), "{what}");
+    }
+    // The report's energies are the schedules' (the flown profiles').
+    for (v, s) in p.report.per_vehicle.iter().zip(&p.schedules) {
+        assert!((v.energy_j - s.energy_j).abs() < 1e-3 + 1e-9 * s.energy_j, "{what}");
+        assert!(v.energy_j > 0.0, "{what}");
+    }
+    let total: f64 = p.schedules.iter().map(|s| s.energy_j).sum();
+    assert!((p.report.total_energy_j - total).abs() < 1e-2, "{what}");
+}
+
+#[test]
+fn time_and_energy_objectives_give_valid_plans_and_energy_wins_on_energy() {
+    let time = leeds(Objective::Time);
+    let energy = leeds(Objective::Energy);
+    check_valid(&time, "time");
+    check_valid(&energy, "energy");
+    assert_eq!(time.report.objective, "time");
+    assert_eq!(energy.report.objective, "energy");
+    let json = serde_json::to_value(&energy.report).unwrap();
+    assert_eq!(json["objective"], "energy");
+    let (te, ee) = (time.report.total_energy_j, energy.report.total_energy_j);
+    assert!(
+        ee <= te * 1.02,
+        "energy plan {ee:.0} J in total, time plan {te:.0} J"
+    );
+    // And the time plan wins on time.
+    assert!(
+        time.report.max_tour_time_s <= energy.report.max_tour_time_s * 1.02,
+        "time plan {:.1} s, energy plan {:.1} s",
+        time.report.max_tour_time_s,
+        energy.report.max_tour_time_s
+    );
+}
