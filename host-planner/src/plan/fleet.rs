@@ -189,7 +189,17 @@ pub fn time_tour<R: Router>(
             *c = c.max(p.vmin);
         }
     }
-    let sp = SpeedProfile::compute(&g.points, &g.caps, p, &setup.wind, p.v0, 0.0)
+    // Ground speeds from the wind triangle at the timing airspeed, and never above the
+    // vehicle's vmax: the core (which knows no wind) refuses faster route speeds.
+    let sp = SpeedProfile::compute_with_ground_cap(
+        &g.points,
+        &g.caps,
+        p,
+        &setup.wind,
+        setup.profile.vmax,
+        p.v0,
+        0.0,
+    )
         .map_err(|e| FleetError(format!("vehicle {}: speed profile: {e}", vehicle + 1)))?;
     let samples: Vec<ProfileSample> = sp
         .samples

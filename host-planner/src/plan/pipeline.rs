@@ -737,6 +737,14 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
                 sol.max_cost, sol.total_cost, sol.iterations
             ));
             if let Some(e) = &sol.energies {
+                if profile.endurance.energy_j.is_none()
+                    && let Some(t) = profile.endurance.time_s
+                {
+                    notes.push(format!(
+                        "energy objective: the profile's endurance is a flight time ({t} s), \
+                         which the energy search does not bound; it is checked on the flown schedules"
+                    ));
+                }
                 notes.push(format!(
                     "energy objective: {:.1} kJ in total over the travel-time matrix (largest tour {:.1} kJ)",
                     e.iter().sum::<f64>() / 1e3,

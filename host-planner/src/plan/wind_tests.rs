@@ -20,14 +20,14 @@ fn first_arrival(s: &Schedule, node: u32) -> f64 {
 
 /// Out and back along a 200 m east–west line (base at the west end): the multirotor stops at
 /// the far end (a U-turn), so each way is one leg.
-fn out_and_back(wind: Wind) -> (Schedule, VehicleProfile) {
+fn out_and_back(wind: Wind) -> (Schedule, VehicleProfile, f64) {
     let r = grid(3, 1, 100.0);
     let p = VehicleProfile::multirotor();
     let mut s = setup(&r, &p, 0);
     s.wind = wind;
     let router = LengthRouter(&r);
     let sc = time_tour(&s, &router, 0, &[2], false).unwrap();
-    (sc, s.timing_profile)
+    (sc, s.timing_profile, p.vmax)
 }
 
 #[test]
@@ -36,14 +36,16 @@ fn a_leg_flown_upwind_takes_longer_than_downwind() {
         speed: 4.0,
         from_deg: 270.0,
     };
-    let (sc, tp) = out_and_back(west);
+    let (sc, tp, vmax) = out_and_back(west);
     let out = first_arrival(&sc, 2) - sc.launch_t;
     let back = sc.tour_time_s - out;
-    // Downwind (east) the ground speed cap is va + 4, upwind va − 4 (va = the timing vmax).
+    // Downwind (east) the ground speed cap is va + 4 but at most the vehicle's vmax (the
+    // core's route limit), upwind va − 4 (va = the timing vmax, 8.5 m/s).
     let (va, a) = (tp.vmax, tp.amax);
-    assert!((out - segment_time(200.0, 0.0, 0.0, va + 4.0, a)).abs() < 1e-6, "{out}");
+    assert!(va + 4.0 > vmax);
+    assert!((out - segment_time(200.0, 0.0, 0.0, vmax, a)).abs() < 1e-6, "{out}");
     assert!((back - segment_time(200.0, 0.0, 0.0, va - 4.0, a)).abs() < 1e-6, "{back}");
-    assert!(back > 2.0 * out, "upwind {back} s, downwind {out} s");
+    assert!(back > out, "upwind {back} s, downwind {out} s");
     // Every leg is flyable: the airspeed the ground-frame reference needs never exceeds the
     // timing airspeed cap.
     for w in sc.waypoints.windows(2) {
@@ -54,12 +56,13 @@ fn a_leg_flown_upwind_takes_longer_than_downwind() {
         }
         let dir = [dx / l, dy / l];
         for v in [w[0].speed, w[1].speed] {
+            assert!(v <= vmax, "ground speed {v} above vmax {vmax}");
             let air = west.airspeed_for(v, dir);
             assert!(air <= va + 1e-9, "airspeed {air} > {va} at ground speed {v}");
         }
     }
     // Calm air: both ways take the same time, between the two windy ones.
-    let (calm, _) = out_and_back(Wind::CALM);
+    let (calm, _, _) = out_and_back(Wind::CALM);
     let c_out = first_arrival(&calm, 2) - calm.launch_t;
     assert!((calm.tour_time_s - 2.0 * c_out).abs() < 1e-9);
     assert!(out < c_out && c_out < back);
@@ -72,7 +75,7 @@ fn a_crosswind_slows_both_ways_alike() {
         speed: 4.0,
         from_deg: 0.0,
     };
-    let (sc, tp) = out_and_back(north);
+    let (sc, tp, _) = out_and_back(north);
     let out = first_arrival(&sc, 2) - sc.launch_t;
     let back = sc.tour_time_s - out;
     let vg = (tp.vmax * tp.vmax - 16.0).sqrt();

@@ -75,6 +75,31 @@ impl SpeedProfile {
         start_speed: f64,
         end_speed: f64,
     ) -> Result<Self, SpeedProfileError> {
+        Self::compute_with_ground_cap(
+            points,
+            caps,
+            profile,
+            wind,
+            f64::INFINITY,
+            start_speed,
+            end_speed,
+        )
+    }
+
+    /// [`compute`](Self::compute) with the ground speed also held at or below `ground_cap` on
+    /// every segment. The segment's maximum is then `min(vg(vmax), ground_cap)`, `vg` the wind
+    /// triangle's ground speed at airspeed `vmax`: downwind the vehicle flies slower than its
+    /// airspeed allows. The onboard core refuses route speeds above its profile's `vmax` (it
+    /// knows no wind), so timed schedules pass that `vmax` here.
+    pub fn compute_with_ground_cap(
+        points: &[[f64; 2]],
+        caps: &[f64],
+        profile: &VehicleProfile,
+        wind: &Wind,
+        ground_cap: f64,
+        start_speed: f64,
+        end_speed: f64,
+    ) -> Result<Self, SpeedProfileError> {
         let n = points.len();
         if n < 2 || caps.len() != n {
             return Err(SpeedProfileError::BadShape {
@@ -97,6 +122,7 @@ impl SpeedProfile {
             let g = if l > 0.0 {
                 wind.ground_speed(profile.vmax, d)
                     .ok_or(SpeedProfileError::Unflyable { segment: i })?
+                    .min(ground_cap)
             } else {
                 f64::INFINITY
             };
