@@ -134,6 +134,14 @@ fn leeds_multirotors_in_a_west_wind_fly_their_schedules() {
     );
     assert_eq!(v.incomplete_runs, 0, "incomplete runs");
     let (err, at) = worst_time_error(&p, &WEST_4, runs);
+    eprintln!(
+        "wind plan: {runs} runs, min clearance {:.2} m, min separation {:?} m, max cross-track \
+         {:.2} m, worst tour-time error {:.2} % ({at})",
+        v.min_clearance_m,
+        v.min_separation_m,
+        v.max_cross_track_m,
+        err * 100.0
+    );
     assert!(
         err <= 0.10,
         "flown tour time {:.1} % off the plan ({at})",
@@ -155,6 +163,14 @@ fn the_wind_changes_the_schedules_and_a_calm_plan_falls_behind_in_it() {
     );
     let (calm_err, _) = worst_time_error(&calm, &WEST_4, 4);
     let (windy_err, _) = worst_time_error(&windy, &WEST_4, 4);
+    eprintln!(
+        "in 4 m/s from 270°: calm plan {:.2} % off its tour times, wind plan {:.2} %; \
+         mission time calm {:.1} s, wind {:.1} s",
+        calm_err * 100.0,
+        windy_err * 100.0,
+        calm.report.max_tour_time_s,
+        windy.report.max_tour_time_s
+    );
     assert!(
         calm_err > windy_err,
         "calm plan {:.1} % off in the wind, windy plan {:.1} %",
