@@ -175,8 +175,8 @@ mod tests {
                 from_deg: 270.0
             })
         );
-        let e = split_plan_section("[plan]\nwind = { speed = -4.0, from_deg = 270.0 }\n")
-            .unwrap_err();
+        let e =
+            split_plan_section("[plan]\nwind = { speed = -4.0, from_deg = 270.0 }\n").unwrap_err();
         assert!(e.contains("[plan] wind") && e.contains("≥ 0"), "{e}");
         let e = split_plan_section("[plan]\nwind = { speed = 4.0, from = 270.0 }\n").unwrap_err();
         assert!(e.contains("from"), "{e}");

@@ -55,7 +55,10 @@ fn check_valid(p: &Plan, what: &str) {
     }
     // The report's energies are the schedules' (the flown profiles').
     for (v, s) in p.report.per_vehicle.iter().zip(&p.schedules) {
-        assert!((v.energy_j - s.energy_j).abs() < 1e-3 + 1e-9 * s.energy_j, "{what}");
+        assert!(
+            (v.energy_j - s.energy_j).abs() < 1e-3 + 1e-9 * s.energy_j,
+            "{what}"
+        );
         assert!(v.energy_j > 0.0, "{what}");
     }
     let total: f64 = p.schedules.iter().map(|s| s.energy_j).sum();

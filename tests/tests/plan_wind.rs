@@ -239,7 +239,9 @@ fn a_config_wind_is_used_and_a_bad_one_named() {
     std::fs::write(&cfg, "[plan]\nwind = { speed = 3.0, direction = 180.0 }\n").unwrap();
     i.wind = None;
     match plan::plan(&i) {
-        Err(PlanError::Input(m)) => assert!(m.contains("direction") && m.contains("wind.toml"), "{m}"),
+        Err(PlanError::Input(m)) => {
+            assert!(m.contains("direction") && m.contains("wind.toml"), "{m}")
+        }
         Err(e) => panic!("expected an input error, got {e}"),
         Ok(_) => panic!("a bad [plan] wind was accepted"),
     }
@@ -269,7 +271,10 @@ fn sortie() -> PathBuf {
 }
 
 fn run(args: &[&str]) -> Output {
-    Command::new(sortie()).args(args).output().expect("run sortie")
+    Command::new(sortie())
+        .args(args)
+        .output()
+        .expect("run sortie")
 }
 
 fn text(o: &Output) -> String {
@@ -317,7 +322,10 @@ fn cli_plans_in_the_wind_and_simulate_flies_it_by_default() {
     let o = run(&[&base[..], &["--wind", "50,90"]].concat());
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("no headway"), "{}", text(&o));
-    assert!(!out.join("report.json").exists(), "nothing written on an error");
+    assert!(
+        !out.join("report.json").exists(),
+        "nothing written on an error"
+    );
     // 4 m/s from the west: planned, recorded, and flown by default.
     let o = run(&[&base[..], &["--wind", "4,270"]].concat());
     assert!(o.status.success(), "{}", text(&o));

@@ -200,7 +200,7 @@ pub fn time_tour<R: Router>(
         p.v0,
         0.0,
     )
-        .map_err(|e| FleetError(format!("vehicle {}: speed profile: {e}", vehicle + 1)))?;
+    .map_err(|e| FleetError(format!("vehicle {}: speed profile: {e}", vehicle + 1)))?;
     let samples: Vec<ProfileSample> = sp
         .samples
         .iter()

@@ -404,6 +404,21 @@ fn fill_idle(tours: &mut [Vec<usize>], cost: &Matrix) -> usize {
     filled
 }
 
+/// Waypoints of `s` (outside the launch and landing ramps, where the ground speed is below
+/// `vmin` by design) whose planned ground speed needs an airspeed below `vmin` in `wind`.
+fn below_vmin_airspeed(s: &Schedule, wind: &Wind, vmin: f64) -> usize {
+    s.waypoints
+        .windows(2)
+        .filter(|w| {
+            let (dx, dy) = (w[1].pos[0] - w[0].pos[0], w[1].pos[1] - w[0].pos[1]);
+            let l = dx.hypot(dy);
+            l > 1e-6
+                && w[0].speed >= vmin - 1e-9
+                && wind.airspeed_for(w[0].speed, [dx / l, dy / l]) < vmin - 1e-6
+        })
+        .count()
+}
+
 /// The wind to plan in: `--wind`, else the configuration's `[plan] wind`, else calm. Refused
 /// (naming where it came from) when it is not slower than the airspeed the schedules are timed
 /// at: with a wind `W ≥ va` every ground velocity `air + wind` has a downwind component
@@ -437,12 +452,7 @@ fn plan_wind(
              timed at, {:.2} m/s (profile `{}`: vmax {} m/s less [plan] speed_margin {}); against \
              it the vehicle makes no headway, so no tour can return to the base and every \
              target is unreachable",
-            wind.speed,
-            wind.from_deg,
-            timing.vmax,
-            profile.name,
-            profile.vmax,
-            params.speed_margin
+            wind.speed, wind.from_deg, timing.vmax, profile.name, profile.vmax, params.speed_margin
         )));
     }
     Ok(wind)
@@ -484,8 +494,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         VehicleProfile::load(&inputs.profile).map_err(|e| PlanError::Input(e.to_string()))?;
     let budget = ErrorBudget::new(&cfg.budget).map_err(|e| PlanError::Input(e.to_string()))?;
     let et1 = budget.et1();
-    let timing_profile =
-        fleet::timing_profile(&profile, params.speed_margin, params.accel_margin);
+    let timing_profile = fleet::timing_profile(&profile, params.speed_margin, params.accel_margin);
     let wind = plan_wind(inputs, &params, &profile, &timing_profile)?;
     let traffic_in = match &inputs.traffic {
         Some(p) => traffic::load(p).map_err(|e| PlanError::Input(e.to_string()))?,
@@ -671,7 +680,9 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
                 t.reason
             )
         });
-        return Err(PlanError::Input(format!("no feasible target to visit{why}")));
+        return Err(PlanError::Input(format!(
+            "no feasible target to visit{why}"
+        )));
     }
     if m > feasible {
         return Err(PlanError::Input(format!(
@@ -882,6 +893,21 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         notes.push(format!(
             "{tight} U-turn(s) at nodes too tight for a turning loop (clearance below et2(0)); flown with the smallest loop, inside the buffer margin"
         ));
+    }
+    if !wind.is_calm() && !profile.hover_capable() {
+        let slow: usize = fp
+            .schedules
+            .iter()
+            .map(|s| below_vmin_airspeed(s, &wind, profile.vmin))
+            .sum();
+        if slow > 0 {
+            notes.push(format!(
+                "wind: {slow} waypoint(s) flown at vmin over the ground with a tailwind need an \
+                 airspeed below vmin {} m/s (turn speeds are ground speeds); the vehicle will \
+                 fly them faster than planned",
+                profile.vmin
+            ));
+        }
     }
     for s in &fp.schedules {
         profile
@@ -1369,5 +1395,43 @@ mod tests {
         let mut one = vec![vec![1], vec![]];
         assert_eq!(fill_idle(&mut one, &d), 0, "nothing to spare");
         assert_eq!(one, vec![vec![1], vec![]]);
+    }
+
+    #[test]
+    fn tailwind_legs_at_vmin_over_the_ground_are_counted() {
+        let wp = |x: f64, t: f64, speed: f64| crate::schedule::TimedWaypoint {
+            pos: [x, 0.0, 30.0],
+            t,
+            speed,
+            half_width: 10.0,
+            node: None,
+        };
+        // Launch ramp (0 m/s), east at 5 m/s, back west at 5 m/s, landing.
+        let s = Schedule {
+            vehicle: 0,
+            reversed: false,
+            layer: 0,
+            altitude_m: 30.0,
+            launch_t: 0.0,
+            visits: vec![],
+            waypoints: vec![
+                wp(0.0, 0.0, 0.0),
+                wp(10.0, 4.0, 5.0),
+                wp(60.0, 14.0, 5.0),
+                wp(10.0, 24.0, 5.0),
+                wp(0.0, 28.0, 0.0),
+            ],
+            tour_time_s: 28.0,
+            length_m: 120.0,
+            energy_j: 0.0,
+            tight_uturns: 0,
+        };
+        let west_3 = Wind {
+            speed: 3.0,
+            from_deg: 270.0,
+        };
+        // Only the eastbound leg (tailwind: airspeed 2 m/s) is below vmin 5 m/s.
+        assert_eq!(below_vmin_airspeed(&s, &west_3, 5.0), 1);
+        assert_eq!(below_vmin_airspeed(&s, &Wind::CALM, 5.0), 0);
     }
 }

@@ -43,8 +43,14 @@ fn a_leg_flown_upwind_takes_longer_than_downwind() {
     // core's route limit), upwind va − 4 (va = the timing vmax, 8.5 m/s).
     let (va, a) = (tp.vmax, tp.amax);
     assert!(va + 4.0 > vmax);
-    assert!((out - segment_time(200.0, 0.0, 0.0, vmax, a)).abs() < 1e-6, "{out}");
-    assert!((back - segment_time(200.0, 0.0, 0.0, va - 4.0, a)).abs() < 1e-6, "{back}");
+    assert!(
+        (out - segment_time(200.0, 0.0, 0.0, vmax, a)).abs() < 1e-6,
+        "{out}"
+    );
+    assert!(
+        (back - segment_time(200.0, 0.0, 0.0, va - 4.0, a)).abs() < 1e-6,
+        "{back}"
+    );
     assert!(back > out, "upwind {back} s, downwind {out} s");
     // Every leg is flyable: the airspeed the ground-frame reference needs never exceeds the
     // timing airspeed cap.
@@ -58,7 +64,10 @@ fn a_leg_flown_upwind_takes_longer_than_downwind() {
         for v in [w[0].speed, w[1].speed] {
             assert!(v <= vmax, "ground speed {v} above vmax {vmax}");
             let air = west.airspeed_for(v, dir);
-            assert!(air <= va + 1e-9, "airspeed {air} > {va} at ground speed {v}");
+            assert!(
+                air <= va + 1e-9,
+                "airspeed {air} > {va} at ground speed {v}"
+            );
         }
     }
     // Calm air: both ways take the same time, between the two windy ones.
@@ -66,7 +75,10 @@ fn a_leg_flown_upwind_takes_longer_than_downwind() {
     let c_out = first_arrival(&calm, 2) - calm.launch_t;
     assert!((calm.tour_time_s - 2.0 * c_out).abs() < 1e-9);
     assert!(out < c_out && c_out < back);
-    assert!(sc.tour_time_s > calm.tour_time_s, "a head- and tailwind cost time overall");
+    assert!(
+        sc.tour_time_s > calm.tour_time_s,
+        "a head- and tailwind cost time overall"
+    );
 }
 
 #[test]
@@ -80,6 +92,9 @@ fn a_crosswind_slows_both_ways_alike() {
     let back = sc.tour_time_s - out;
     let vg = (tp.vmax * tp.vmax - 16.0).sqrt();
     for t in [out, back] {
-        assert!((t - segment_time(200.0, 0.0, 0.0, vg, tp.amax)).abs() < 1e-6, "{t}");
+        assert!(
+            (t - segment_time(200.0, 0.0, 0.0, vg, tp.amax)).abs() < 1e-6,
+            "{t}"
+        );
     }
 }
