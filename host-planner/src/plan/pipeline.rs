@@ -105,6 +105,9 @@ pub struct PlanInputs {
     pub targets: Option<PathBuf>,
     /// Known traffic file.
     pub traffic: Option<PathBuf>,
+    /// Known mean wind (`--wind`); overrides the configuration's `[plan] wind`. `None`: the
+    /// configuration's, else calm.
+    pub wind: Option<Wind>,
     /// Seed.
     pub seed: u64,
     /// Write the blobs even if conflicts remain.
@@ -126,6 +129,7 @@ impl PlanInputs {
             base: None,
             targets: None,
             traffic: None,
+            wind: None,
             seed: 0,
             allow_conflicts: false,
             progress: false,
@@ -408,6 +412,93 @@ fn nearest_node(
         .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
 }
 
+/// Gives every vehicle without a target (matrix indices, the base `0` not listed) the target
+/// whose move to it costs least under `cost` (its out-and-back trip minus what its removal
+/// saves), taken from a tour that keeps at least one. Ties go to the lowest tour, then position.
+/// Returns how many vehicles were filled.
+fn fill_idle(tours: &mut [Vec<usize>], cost: &Matrix) -> usize {
+    let mut filled = 0;
+    for k in 0..tours.len() {
+        if !tours[k].is_empty() {
+            continue;
+        }
+        let mut best: Option<(f64, usize, usize)> = None;
+        for (r, t) in tours.iter().enumerate() {
+            if t.len() < 2 {
+                continue;
+            }
+            for (i, &v) in t.iter().enumerate() {
+                let prev = if i == 0 { 0 } else { t[i - 1] };
+                let next = t.get(i + 1).copied().unwrap_or(0);
+                let saved = cost.get(prev, v) + cost.get(v, next) - cost.get(prev, next);
+                let delta = cost.get(0, v) + cost.get(v, 0) - saved;
+                if best.is_none_or(|b| delta < b.0) {
+                    best = Some((delta, r, i));
+                }
+            }
+        }
+        let Some((_, r, i)) = best else { break };
+        let v = tours[r].remove(i);
+        tours[k].push(v);
+        filled += 1;
+    }
+    filled
+}
+
+/// Waypoints of `s` (outside the launch and landing ramps, where the ground speed is below
+/// `vmin` by design) whose planned ground speed needs an airspeed below `vmin` in `wind`.
+fn below_vmin_airspeed(s: &Schedule, wind: &Wind, vmin: f64) -> usize {
+    s.waypoints
+        .windows(2)
+        .filter(|w| {
+            let (dx, dy) = (w[1].pos[0] - w[0].pos[0], w[1].pos[1] - w[0].pos[1]);
+            let l = dx.hypot(dy);
+            l > 1e-6
+                && w[0].speed >= vmin - 1e-9
+                && wind.airspeed_for(w[0].speed, [dx / l, dy / l]) < vmin - 1e-6
+        })
+        .count()
+}
+
+/// The wind to plan in: `--wind`, else the configuration's `[plan] wind`, else calm. Refused
+/// (naming where it came from) when it is not slower than the airspeed the schedules are timed
+/// at: with a wind `W ≥ va` every ground velocity `air + wind` has a downwind component
+/// `≥ W − va ≥ 0`, so no closed tour can return to the base and every target would be
+/// unreachable.
+fn plan_wind(
+    inputs: &PlanInputs,
+    params: &PlanParams,
+    profile: &VehicleProfile,
+    timing: &VehicleProfile,
+) -> Result<Wind, PlanError> {
+    let (wind, source) = match (inputs.wind, params.wind) {
+        (Some(w), _) => (w, "--wind".to_string()),
+        (None, Some(w)) => (
+            w,
+            format!(
+                "[plan] wind of config {}",
+                inputs
+                    .config
+                    .as_deref()
+                    .map_or(String::new(), |p| p.display().to_string())
+            ),
+        ),
+        (None, None) => return Ok(Wind::CALM),
+    };
+    wind.validate()
+        .map_err(|e| PlanError::Input(format!("{source}: {e}")))?;
+    if wind.speed >= timing.vmax {
+        return Err(PlanError::Input(format!(
+            "{source} {},{}: the wind ({wind}) is not slower than the airspeed the schedules are \
+             timed at, {:.2} m/s (profile `{}`: vmax {} m/s less [plan] speed_margin {}); against \
+             it the vehicle makes no headway, so no tour can return to the base and every \
+             target is unreachable",
+            wind.speed, wind.from_deg, timing.vmax, profile.name, profile.vmax, params.speed_margin
+        )));
+    }
+    Ok(wind)
+}
+
 /// Computes the whole plan in memory. Nothing is written.
 pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     let mut timings = Timings::default();
@@ -444,6 +535,8 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         VehicleProfile::load(&inputs.profile).map_err(|e| PlanError::Input(e.to_string()))?;
     let budget = ErrorBudget::new(&cfg.budget).map_err(|e| PlanError::Input(e.to_string()))?;
     let et1 = budget.et1();
+    let timing_profile = fleet::timing_profile(&profile, params.speed_margin, params.accel_margin);
+    let wind = plan_wind(inputs, &params, &profile, &timing_profile)?;
     let traffic_in = match &inputs.traffic {
         Some(p) => traffic::load(p).map_err(|e| PlanError::Input(e.to_string()))?,
         None => vec![],
@@ -592,7 +685,6 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         inputs.progress,
         &format!("travel times between {} stops", targets.len() + 1),
     );
-    let wind = Wind::CALM;
     let mut stops: Vec<NodeId> = vec![base];
     stops.extend(&targets);
     let tt = paths::all_pairs_continuing(
@@ -644,15 +736,24 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         tt.time(keep[i], keep[j]).map_or(f64::INFINITY, f64::from)
     });
     let mut notes: Vec<String> = Vec::new();
-    let objective = match inputs.objective {
-        Objective::Time => MinMaxObjective::LongestTour,
-        Objective::Energy => {
-            let energy = Matrix::from_fn(n, |i, j| {
-                tt.energy(keep[i], keep[j]).map_or(f64::INFINITY, f64::from)
-            });
+    if inputs.objective == Objective::Energy && inputs.division != Division::MinMax {
+        return Err(PlanError::Input(format!(
+            "--objective energy needs --division minmax: --division {} balances tour times \
+             region by region and has no energy objective",
+            inputs.division.name()
+        )));
+    }
+    let energy_matrix = (inputs.objective == Objective::Energy).then(|| {
+        Matrix::from_fn(n, |i, j| {
+            tt.energy(keep[i], keep[j]).map_or(f64::INFINITY, f64::from)
+        })
+    });
+    let objective = match &energy_matrix {
+        None => MinMaxObjective::LongestTour,
+        Some(energy) => {
             let limit = profile.endurance.energy_j.unwrap_or(f64::INFINITY);
             MinMaxObjective::Energy {
-                energy,
+                energy: energy.clone(),
                 endurance: vec![limit; m],
             }
         }
@@ -680,10 +781,35 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
                 "min-max mTSP: longest {:.1} s, total {:.1} s, {} iterations",
                 sol.max_cost, sol.total_cost, sol.iterations
             ));
-            sol.tours
+            if let Some(e) = &sol.energies {
+                if profile.endurance.energy_j.is_none()
+                    && let Some(t) = profile.endurance.time_s
+                {
+                    notes.push(format!(
+                        "energy objective: the profile's endurance is a flight time ({t} s), \
+                         which the energy search does not bound; it is checked on the flown schedules"
+                    ));
+                }
+                notes.push(format!(
+                    "energy objective: {:.1} kJ in total over the travel-time matrix (largest tour {:.1} kJ)",
+                    e.iter().sum::<f64>() / 1e3,
+                    e.iter().copied().fold(0.0, f64::max) / 1e3
+                ));
+            }
+            let mut tours: Vec<Vec<usize>> = sol
+                .tours
                 .into_iter()
                 .map(|t| t.into_iter().filter(|&i| i != 0).collect())
-                .collect()
+                .collect();
+            let filled = fill_idle(&mut tours, energy_matrix.as_ref().unwrap_or(&matrix));
+            if filled > 0 {
+                notes.push(format!(
+                    "{filled} vehicle(s) left without a target by the solver (the least-energy \
+                     allocation saves their trips out of and back into the base) each took the \
+                     target that costs least to move: every vehicle of --vehicles {m} flies"
+                ));
+            }
+            tours
         }
         Division::Urd | Division::Kvrd => {
             // Region division over the target positions (matrix indices 1..n), one TSP per
@@ -780,7 +906,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         roadmap: &build.roadmap,
         base,
         profile: &profile,
-        timing_profile: fleet::timing_profile(&profile, params.speed_margin, params.accel_margin),
+        timing_profile,
         wind,
         layers: layers.clone(),
         separation,
@@ -801,6 +927,21 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
         notes.push(format!(
             "{tight} U-turn(s) at nodes too tight for a turning loop (clearance below et2(0)); flown with the smallest loop, inside the buffer margin"
         ));
+    }
+    if !wind.is_calm() && !profile.hover_capable() {
+        let slow: usize = fp
+            .schedules
+            .iter()
+            .map(|s| below_vmin_airspeed(s, &wind, profile.vmin))
+            .sum();
+        if slow > 0 {
+            notes.push(format!(
+                "wind: {slow} waypoint(s) flown at vmin over the ground with a tailwind need an \
+                 airspeed below vmin {} m/s (turn speeds are ground speeds); the vehicle will \
+                 fly them faster than planned",
+                profile.vmin
+            ));
+        }
     }
     for s in &fp.schedules {
         profile
@@ -873,6 +1014,7 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
             Objective::Time => "time".into(),
             Objective::Energy => "energy".into(),
         },
+        wind,
         budget: BudgetReport {
             e_map_m: r3(budget.e_map_m),
             e_pos_m: r3(budget.e_pos_m),
@@ -1269,4 +1411,61 @@ fn figures(
         ),
         ("fig11-routes.svg".into(), plan_svg::render(&routes, 900.0)),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn idle_vehicles_take_the_cheapest_target_to_move() {
+        // Base 0 and targets 1..=4 on a line at x = 0, 10, 20, 30, 40: one tour visits them all.
+        let d = Matrix::from_fn(5, |i, j| (10.0 * (i as f64 - j as f64)).abs());
+        let mut tours = vec![vec![1, 2, 3, 4], vec![], vec![]];
+        assert_eq!(fill_idle(&mut tours, &d), 2);
+        // On a line removing a target saves nothing, so the cheapest to move is the one nearest
+        // the base (out and back 20 m for 1, then 40 m for 2; 3 and 4 would cost 60 m).
+        assert_eq!(tours, vec![vec![3, 4], vec![1], vec![2]]);
+        let mut one = vec![vec![1], vec![]];
+        assert_eq!(fill_idle(&mut one, &d), 0, "nothing to spare");
+        assert_eq!(one, vec![vec![1], vec![]]);
+    }
+
+    #[test]
+    fn tailwind_legs_at_vmin_over_the_ground_are_counted() {
+        let wp = |x: f64, t: f64, speed: f64| crate::schedule::TimedWaypoint {
+            pos: [x, 0.0, 30.0],
+            t,
+            speed,
+            half_width: 10.0,
+            node: None,
+        };
+        // Launch ramp (0 m/s), east at 5 m/s, back west at 5 m/s, landing.
+        let s = Schedule {
+            vehicle: 0,
+            reversed: false,
+            layer: 0,
+            altitude_m: 30.0,
+            launch_t: 0.0,
+            visits: vec![],
+            waypoints: vec![
+                wp(0.0, 0.0, 0.0),
+                wp(10.0, 4.0, 5.0),
+                wp(60.0, 14.0, 5.0),
+                wp(10.0, 24.0, 5.0),
+                wp(0.0, 28.0, 0.0),
+            ],
+            tour_time_s: 28.0,
+            length_m: 120.0,
+            energy_j: 0.0,
+            tight_uturns: 0,
+        };
+        let west_3 = Wind {
+            speed: 3.0,
+            from_deg: 270.0,
+        };
+        // Only the eastbound leg (tailwind: airspeed 2 m/s) is below vmin 5 m/s.
+        assert_eq!(below_vmin_airspeed(&s, &west_3, 5.0), 1);
+        assert_eq!(below_vmin_airspeed(&s, &Wind::CALM, 5.0), 0);
+    }
 }
