@@ -20,6 +20,10 @@
 //! The per-tick path allocates nothing (transitions are pushed to a vector only when the state
 //! changes). Expensive distance queries are skipped when a 1-Lipschitz bound proves they cannot
 //! change the running extremum, so the reported extrema are exact.
+//!
+//! [`run_traced`] flies the same loop and also records per-vehicle samples and events
+//! ([`crate::trace`]); the loop is generic over a `const TRACE: bool`, so [`run`] compiles none
+//! of the recording code.
 
 use rand_chacha::ChaCha8Rng;
 use sortie_core::autopilot::{Autopilot, FlightState, MarginLevel, NeighbourReport, StepInput};
@@ -31,6 +35,7 @@ use crate::math::{V3, dot, from_f32, norm, scale, sub, to_f32};
 use crate::metrics::{AlarmsSeen, FleetMetrics, Transition, VehicleMetrics};
 use crate::route::{Passage, RouteGeometry};
 use crate::seed::vehicle_rng;
+use crate::trace::{FleetTrace, Recorder, TraceConfig, TraceSample, VehicleTrace};
 use crate::vehicle::{VehicleLimits, VehicleState};
 use crate::wind::{WindConfig, WindState};
 use crate::world::World;
@@ -116,6 +121,9 @@ pub enum SimError {
         /// The core's reason.
         error: ValidationError,
     },
+    /// The trace settings are unusable.
+    #[error("{0}")]
+    BadTrace(String),
     /// Two missions carry the same vehicle id.
     #[error("missions {first} and {second} both carry vehicle id {vehicle}")]
     DuplicateVehicle {
@@ -137,7 +145,7 @@ impl SimError {
             | Self::PeriodMismatch { index, .. }
             | Self::Invalid { index, .. } => Some(*index),
             Self::DuplicateVehicle { second, .. } => Some(*second),
-            Self::Empty | Self::BadCap(_) | Self::TooManyVehicles(_) => None,
+            Self::Empty | Self::BadCap(_) | Self::TooManyVehicles(_) | Self::BadTrace(_) => None,
         }
     }
 }
@@ -317,10 +325,19 @@ struct Flyer<'a> {
     transitions: Vec<Transition>,
     margin_max: MarginLevel,
     alarms: AlarmsSeen,
+    /// Traced runs only: the recorder and the collision-event threshold (−∞ untraced).
+    rec: Option<Recorder>,
+    cl_threshold: f64,
 }
 
 impl<'a> Flyer<'a> {
-    fn new(entry: &'a Entry, config: &SimConfig, dt: f64, world: &World) -> Self {
+    fn new(
+        entry: &'a Entry,
+        config: &SimConfig,
+        dt: f64,
+        world: &World,
+        trace: Option<&TraceConfig>,
+    ) -> Self {
         // One stream per vehicle id, so the input order does not change anyone's randomness.
         let mut rng = vehicle_rng(config.seed, usize::from(entry.mission.vehicle_id));
         let gps = GpsError::new(&config.gps, dt, &mut rng);
@@ -377,6 +394,8 @@ impl<'a> Flyer<'a> {
             transitions: Vec::with_capacity(8),
             margin_max: MarginLevel::Normal,
             alarms: AlarmsSeen::default(),
+            rec: trace.map(|_| Recorder::new(entry.mission.vehicle_id)),
+            cl_threshold: trace.map_or(f64::NEG_INFINITY, |c| c.collision_clearance),
         }
     }
 
@@ -389,15 +408,18 @@ impl<'a> Flyer<'a> {
         }
     }
 
-    /// Core step, metrics at `t`, then integration to `t + dt`.
+    /// Core step, metrics at `t`, then integration to `t + dt`. Traced runs (`TRACE`) also record
+    /// the core's events and, when `due` (or at launch, an event or the end), a sample.
     #[inline]
-    fn tick(
+    #[allow(clippy::too_many_arguments)]
+    fn tick<const TRACE: bool>(
         &mut self,
         t: f64,
         dt: f64,
         neighbours: &[NeighbourReport],
         config: &SimConfig,
         world: &World,
+        due: bool,
     ) {
         let e = self.gps.error();
         let p = self.truth.position;
@@ -421,9 +443,14 @@ impl<'a> Flyer<'a> {
             self.state = out.state;
         }
         self.count_alarms(&out.alarms, t);
+        let logged = TRACE && self.drain_core_events(t);
         match out.state {
             FlightState::PreFlight => return,
             FlightState::Rejected | FlightState::Done => {
+                if TRACE && self.airborne {
+                    // The landing point: the last sample of the track.
+                    self.record_sample(t, &out, world);
+                }
                 if out.state == FlightState::Done && self.stop_t.is_none() {
                     // The core judged the route complete: its last waypoint is reached now.
                     let times = self.entry.route.times();
@@ -442,16 +469,24 @@ impl<'a> Flyer<'a> {
             }
             _ => {}
         }
+        let mut launched = false;
         if !self.airborne {
             self.airborne = true;
             self.launch_t = Some(t);
             self.ground_velocity = self.truth.ground_velocity(self.wind.wind(&config.wind));
+            launched = true;
         }
         let following = matches!(
             out.state,
             FlightState::Follow | FlightState::Hold | FlightState::Fallback
         );
-        self.sample(t, &out.reference, following, config.skip_bounds, world);
+        self.sample::<TRACE>(t, &out.reference, following, config.skip_bounds, world);
+        if TRACE {
+            let next = self.rec.as_ref().is_some_and(|r| r.sample_next);
+            if due || launched || logged || next {
+                self.record_sample(t, &out, world);
+            }
+        }
 
         let wind = self.wind.wind(&config.wind);
         self.truth.step(
@@ -480,7 +515,14 @@ impl<'a> Flyer<'a> {
     }
 
     #[inline]
-    fn sample(&mut self, t: f64, reference: &[f32; 3], following: bool, skip: bool, world: &World) {
+    fn sample<const TRACE: bool>(
+        &mut self,
+        t: f64,
+        reference: &[f32; 3],
+        following: bool,
+        skip: bool,
+        world: &World,
+    ) {
         let p = self.truth.position;
         let pxy = [p[0], p[1]];
         let r = from_f32(*reference);
@@ -505,10 +547,19 @@ impl<'a> Flyer<'a> {
                 }
             }
         }
-        // Likewise the clearance is at least `cl_val − moved`.
+        // Likewise the clearance is at least `cl_val − moved`. A traced run also queries whenever
+        // the clearance could be below its collision-event threshold, so crossings are exact.
         let (dx, dy) = (pxy[0] - self.cl_at[0], pxy[1] - self.cl_at[1]);
-        let slack = self.cl_val - self.min_cl;
-        if !skip || dx * dx + dy * dy > slack * slack || self.min_cl_t.is_none() {
+        let slack = if TRACE {
+            self.cl_val - self.min_cl.max(self.cl_threshold)
+        } else {
+            self.cl_val - self.min_cl
+        };
+        if !skip
+            || dx * dx + dy * dy > slack * slack
+            || self.min_cl_t.is_none()
+            || (TRACE && slack < 0.0)
+        {
             let v = world.clearance(pxy);
             self.cl_at = pxy;
             self.cl_val = v;
@@ -516,9 +567,45 @@ impl<'a> Flyer<'a> {
                 self.min_cl = self.min_cl.min(v);
                 self.min_cl_t = Some(t);
             }
+            if TRACE && let Some(r) = self.rec.as_mut() {
+                r.clearance(t, p, v, self.cl_threshold);
+            }
         }
         self.passage
             .update(&self.entry.route, p, t, &mut self.arrivals);
+    }
+
+    /// Moves the core's logged events into the trace; whether there were any.
+    fn drain_core_events(&mut self, t: f64) -> bool {
+        let Some(rec) = self.rec.as_mut() else {
+            return false;
+        };
+        let mut any = false;
+        while let Some(e) = self.autopilot.pop_event() {
+            let (kind, detail, other) = crate::trace::describe(&e);
+            rec.event(t, self.truth.position, kind, detail, other);
+            any = true;
+        }
+        any
+    }
+
+    /// Records the true state at `t` (traced runs only).
+    fn record_sample(&mut self, t: f64, out: &sortie_core::autopilot::StepOutput, world: &World) {
+        let p = self.truth.position;
+        let Some(rec) = self.rec.as_mut() else {
+            return;
+        };
+        rec.sample_next = false;
+        rec.sample(TraceSample {
+            t,
+            position: p,
+            ground_speed: norm(self.ground_velocity),
+            state: crate::trace::state_name(out.state),
+            margin: crate::trace::margin_name(out.alarms.margin),
+            cross_track: self.entry.route.cross_track(p),
+            core_cross_track: f64::from(out.cross_track),
+            clearance: world.clearance([p[0], p[1]]),
+        });
     }
 
     fn count_alarms(&mut self, a: &sortie_core::autopilot::Alarms, t: f64) {
@@ -591,11 +678,43 @@ impl<'a> Flyer<'a> {
 
 /// Flies the fleet once over `world` and returns its metrics.
 pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
+    run_loop::<false>(fleet, world, config, None).0
+}
+
+/// Flies the fleet once like [`run`] (the metrics are identical) and also records each
+/// vehicle's trace ([`crate::trace`]). Refuses unusable trace settings.
+pub fn run_traced(
+    fleet: &Fleet,
+    world: &World,
+    config: &SimConfig,
+    trace: &TraceConfig,
+) -> Result<(FleetMetrics, FleetTrace), SimError> {
+    trace.validate().map_err(SimError::BadTrace)?;
+    let (metrics, vehicles) = run_loop::<true>(fleet, world, config, Some(trace));
+    let stride = trace.stride(fleet.period);
+    Ok((
+        metrics,
+        FleetTrace {
+            seed: config.seed,
+            period: fleet.period,
+            interval: stride as f64 * fleet.period,
+            config: *trace,
+            vehicles,
+        },
+    ))
+}
+
+fn run_loop<const TRACE: bool>(
+    fleet: &Fleet,
+    world: &World,
+    config: &SimConfig,
+    trace: Option<&TraceConfig>,
+) -> (FleetMetrics, Vec<VehicleTrace>) {
     let dt = fleet.period;
     let mut flyers: Vec<Flyer<'_>> = fleet
         .entries
         .iter()
-        .map(|e| Flyer::new(e, config, dt, world))
+        .map(|e| Flyer::new(e, config, dt, world, trace))
         .collect();
     let n = flyers.len();
     let end = fleet.planned_end() + config.extra_time.max(0.0);
@@ -613,10 +732,20 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
     let mut min_pair: Option<(usize, usize)> = None;
     let mut min_sep_t = None;
     let mut vehicle_steps = 0u64;
+    // Traced runs: sampling stride, separation-event threshold², and per pair the smallest
+    // squared distance of its current loss of separation (NaN when separated).
+    let stride = trace.map_or(1, |c| c.stride(dt));
+    let sep_threshold2 = trace.map_or(0.0, |c| c.separation * c.separation);
+    let mut sep_loss: Vec<f64> = if TRACE {
+        vec![f64::NAN; pairs.len()]
+    } else {
+        Vec::new()
+    };
     let mut t = 0.0;
     let mut k = 0u64;
     while k < steps_max {
         t = k as f64 * dt;
+        let due = TRACE && (k % stride == 0 || k + 1 == steps_max);
         // Neighbour reports at t: every airborne vehicle's estimate (none for a lone vehicle).
         reports.clear();
         if n > 1 {
@@ -639,10 +768,10 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
             if s != usize::MAX && !reports.is_empty() {
                 let last = reports.len() - 1;
                 reports.swap(s, last);
-                flyers[i].tick(t, dt, &reports[..last], config, world);
+                flyers[i].tick::<TRACE>(t, dt, &reports[..last], config, world, due);
                 reports.swap(s, last);
             } else {
-                flyers[i].tick(t, dt, &reports, config, world);
+                flyers[i].tick::<TRACE>(t, dt, &reports, config, world, due);
             }
         }
         if active == 0 {
@@ -661,20 +790,29 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
                 p += 1;
                 if !(airborne[i] && airborne[j]) {
                     pair.0 = f64::NEG_INFINITY; // force an exact check once both fly
+                    if TRACE {
+                        sep_loss[p - 1] = f64::NAN; // an episode ends when one lands
+                    }
                     continue;
                 }
                 // Since the last exact check the distance shrank by at most the two odometers'
-                // advance: skip while that bound keeps both vehicles' minima unchanged.
+                // advance: skip while that bound keeps both vehicles' minima unchanged (and, when
+                // tracing, while it proves the pair is not below the event threshold).
                 let bound = pair.0 - (odometer[i] + odometer[j] - pair.1);
-                if config.skip_bounds
-                    && bound > 0.0
-                    && bound * bound >= min_sep2[i].max(min_sep2[j])
-                {
+                let floor2 = if TRACE {
+                    min_sep2[i].max(min_sep2[j]).max(sep_threshold2)
+                } else {
+                    min_sep2[i].max(min_sep2[j])
+                };
+                if config.skip_bounds && bound > 0.0 && bound * bound >= floor2 {
                     continue;
                 }
                 let d = sub(pos[i], pos[j]);
                 let d2 = dot(d, d);
                 *pair = (d2.sqrt(), odometer[i] + odometer[j]);
+                if TRACE {
+                    separation_event(&mut flyers, &mut sep_loss[p - 1], (i, j), &pos, d2, t + dt, sep_threshold2);
+                }
                 if d2 < min_sep2[i] {
                     min_sep2[i] = d2;
                 }
@@ -691,12 +829,25 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
         k += 1;
     }
     let ids: Vec<u8> = flyers.iter().map(|f| f.entry.mission.vehicle_id).collect();
+    let traces: Vec<VehicleTrace> = if TRACE {
+        flyers
+            .iter_mut()
+            .filter_map(|f| f.rec.take())
+            .map(|mut r| {
+                // Harness events of a step come after the core's; keep time order.
+                r.trace.events.sort_by(|a, b| a.t.total_cmp(&b.t));
+                r.trace
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     let vehicles = flyers
         .into_iter()
         .zip(&min_sep2)
         .map(|(f, &s2)| f.finish(t, s2, world))
         .collect();
-    FleetMetrics {
+    let metrics = FleetMetrics {
         seed: config.seed,
         duration: t,
         vehicle_steps,
@@ -704,6 +855,49 @@ pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
         min_separation: fleet_min2.is_finite().then(|| fleet_min2.sqrt()),
         min_separation_pair: min_pair.map(|(i, j)| (ids[i], ids[j])),
         min_separation_t: min_sep_t,
+    };
+    (metrics, traces)
+}
+
+/// Traced runs: logs a pair's loss / regain of separation (for both vehicles) from an exact
+/// squared distance `d2` at time `t`; `episode` is the pair's smallest squared distance of the
+/// current loss (NaN when separated).
+fn separation_event(
+    flyers: &mut [Flyer<'_>],
+    episode: &mut f64,
+    (i, j): (usize, usize),
+    pos: &[V3],
+    d2: f64,
+    t: f64,
+    threshold2: f64,
+) {
+    let ids = [flyers[i].entry.mission.vehicle_id, flyers[j].entry.mission.vehicle_id];
+    let (kind, detail) = if d2 < threshold2 {
+        if episode.is_nan() {
+            *episode = d2;
+            (
+                "separation_loss",
+                format!("{:.2} m < {:.2} m", d2.sqrt(), threshold2.sqrt()),
+            )
+        } else {
+            *episode = episode.min(d2);
+            return;
+        }
+    } else if !episode.is_nan() {
+        let min = episode.sqrt();
+        *episode = f64::NAN;
+        (
+            "separation_regained",
+            format!("{:.2} m again (smallest {min:.2} m)", d2.sqrt()),
+        )
+    } else {
+        return;
+    };
+    for (me, other) in [(i, ids[1]), (j, ids[0])] {
+        if let Some(r) = flyers[me].rec.as_mut() {
+            r.event(t, pos[me], kind, detail.clone(), Some(other));
+            r.sample_next = true;
+        }
     }
 }
 

@@ -6,7 +6,8 @@
 //! noise calibrated to a CEP) and the true world ([`world`]: obstacle polygons with a fast
 //! clearance query). [`fleet`] flies one or many vehicles lock-step at the control period, each
 //! with its own `sortie_core::autopilot::Autopilot` (the harness never re-implements the
-//! controller), and [`metrics`] says what happened. [`montecarlo`] runs campaigns in parallel.
+//! controller), and [`metrics`] says what happened; [`trace`] records, on request, what each
+//! vehicle did over time. [`montecarlo`] runs campaigns in parallel.
 //!
 //! Everything random comes from one seed per run ([`seed`]): same inputs and seed, same metrics.
 #![warn(missing_docs)]
@@ -23,13 +24,15 @@ pub mod route;
 pub mod scenario;
 pub mod seed;
 pub mod summary;
+pub mod trace;
 pub mod vehicle;
 pub mod wind;
 pub mod world;
 
-pub use fleet::{Fleet, SimConfig, SimError, run};
+pub use fleet::{Fleet, SimConfig, SimError, run, run_traced};
 pub use gps::GpsConfig;
 pub use metrics::{FleetMetrics, VehicleMetrics};
 pub use montecarlo::{Campaign, monte_carlo};
+pub use trace::{FleetTrace, TraceConfig, TraceEvent, TraceSample, VehicleTrace};
 pub use wind::{GustConfig, GustSide, TurbulenceConfig, WindConfig};
 pub use world::{Obstacle, World, WorldOptions};

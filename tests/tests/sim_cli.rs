@@ -1,5 +1,7 @@
 //! End to end: blobs written by the core's encoder, flown by `sortie simulate` and read back by
-//! `sortie inspect` (the real binary).
+//! `sortie inspect` (the real binary); `sortie simulate --trace` on a real `sortie plan` directory.
+
+mod plan_common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -167,5 +169,278 @@ fn inspect_shows_what_a_blob_holds() {
     let refused = sortie_run(&bin, &["inspect", bad]);
     assert_eq!(refused.status.code(), Some(1));
     assert!(text(&refused.stderr).contains("bad.blob"));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Every `[lon, lat]` of a GeoJSON file's geometries.
+fn lonlats(v: &serde_json::Value, out: &mut Vec<[f64; 2]>) {
+    match v {
+        serde_json::Value::Array(a) if a.len() >= 2 && a[0].is_number() => {
+            out.push([a[0].as_f64().unwrap(), a[1].as_f64().unwrap()]);
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|x| lonlats(x, out)),
+        _ => {}
+    }
+}
+
+fn read_json(p: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(p).expect("read")).expect("valid JSON")
+}
+
+fn features<'a>(v: &'a serde_json::Value, layer: &str) -> Vec<&'a serde_json::Value> {
+    v["features"]
+        .as_array()
+        .expect("features")
+        .iter()
+        .filter(|f| f["properties"]["layer"] == layer)
+        .collect()
+}
+
+#[test]
+fn simulate_trace_writes_geojson_tracks_of_a_plan() {
+    let bin = sortie();
+    let dir = plan_common::temp_dir("sim-trace");
+    let map = sortie_tests::data_path("maps/leeds-campus.geojson");
+    let config = plan_common::config_for("leeds-campus.geojson", &dir);
+    let plan = dir.join("plan");
+    let out = sortie_run(
+        &bin,
+        &[
+            "plan",
+            "--map",
+            map.to_str().unwrap(),
+            "--vehicles",
+            "2",
+            "--profile",
+            "multirotor",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            plan.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "sortie plan: {}", text(&out.stderr));
+    let plan_s = plan.to_str().unwrap();
+    let trace = dir.join("trace.geojson");
+    let trace_s = trace.to_str().unwrap();
+
+    let out = sortie_run(
+        &bin,
+        &["simulate", plan_s, "--runs", "2", "--trace", trace_s],
+    );
+    assert!(out.status.success(), "{}{}", text(&out.stdout), text(&out.stderr));
+    assert!(text(&out.stdout).contains("trace: "), "{}", text(&out.stdout));
+    let v = read_json(&trace);
+    assert_eq!(v["type"], "FeatureCollection");
+    assert_eq!(v["sortie"]["interval_s"], 1.0);
+
+    // The map's mission area: the buildings' bounding box grown by the default 40 m margin,
+    // plus 10 m for the turn overshoot of the tracks (computed here from the map file alone).
+    let mut pts = Vec::new();
+    for f in read_json(&map)["features"].as_array().expect("map features") {
+        lonlats(&f["geometry"]["coordinates"], &mut pts);
+    }
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for p in &pts {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let lat0 = 0.5 * (lo[1] + hi[1]);
+    let m_per_deg = [111_320.0 * lat0.to_radians().cos(), 110_574.0];
+    let grow = 50.0;
+
+    // The base, from plan.geojson.
+    let pg = read_json(&plan.join("plan.geojson"));
+    let base = features(&pg, "base")[0]["geometry"]["coordinates"].clone();
+    let base = [base[0].as_f64().unwrap(), base[1].as_f64().unwrap()];
+    let metres = |a: [f64; 2], b: [f64; 2]| {
+        ((a[0] - b[0]) * m_per_deg[0]).hypot((a[1] - b[1]) * m_per_deg[1])
+    };
+
+    // One track per vehicle (run 0 only by default).
+    let tracks = features(&v, "trace");
+    assert_eq!(tracks.len(), 2, "one LineString per vehicle");
+    for (k, t) in tracks.iter().enumerate() {
+        let p = &t["properties"];
+        assert_eq!(p["vehicle"], k + 1);
+        assert_eq!(p["run"], 0);
+        assert!(p["seed"].is_u64());
+        assert_eq!(p["completed"], true, "{p}");
+        assert!(p["min_clearance_m"].as_f64().expect("obstacles present") > 0.0);
+        assert_eq!(t["geometry"]["type"], "LineString");
+        let c = t["geometry"]["coordinates"].as_array().expect("coordinates");
+        let times = p["times"].as_array().expect("times");
+        let speeds = p["speeds"].as_array().expect("speeds");
+        assert!(c.len() > 60, "{} samples", c.len());
+        assert_eq!(times.len(), c.len());
+        assert_eq!(speeds.len(), c.len());
+        assert_eq!(p["states"].as_array().expect("states").len(), c.len());
+        for q in c {
+            let (lon, lat, alt) = (
+                q[0].as_f64().unwrap(),
+                q[1].as_f64().unwrap(),
+                q[2].as_f64().unwrap(),
+            );
+            assert!(
+                lon >= lo[0] - grow / m_per_deg[0]
+                    && lon <= hi[0] + grow / m_per_deg[0]
+                    && lat >= lo[1] - grow / m_per_deg[1]
+                    && lat <= hi[1] + grow / m_per_deg[1],
+                "vehicle {}: {lon}, {lat} outside the map",
+                k + 1
+            );
+            assert!((-1.0..=60.0).contains(&alt), "altitude {alt}");
+        }
+        let first = [c[0][0].as_f64().unwrap(), c[0][1].as_f64().unwrap()];
+        let d = metres(first, base);
+        assert!(d < 3.0, "vehicle {} starts {d} m from the base", k + 1);
+        let ts: Vec<f64> = times.iter().map(|x| x.as_f64().unwrap()).collect();
+        assert!(ts.windows(2).all(|w| w[1] > w[0]), "times not increasing");
+        assert!(ts.windows(2).all(|w| w[1] - w[0] <= 1.0 + 1e-9));
+        assert!(speeds.iter().all(|s| s.as_f64().unwrap() <= 12.0), "multirotor vmax 10 m/s + gust");
+    }
+    // Events: at least launch and landing per vehicle, each with kind, t, vehicle, run.
+    let events = features(&v, "event");
+    for k in 1..=2 {
+        let mine: Vec<_> = events
+            .iter()
+            .filter(|e| e["properties"]["vehicle"] == k)
+            .collect();
+        assert!(mine.iter().any(|e| e["properties"]["detail"] == "PreFlight -> Follow"));
+        assert!(mine.iter().any(|e| e["properties"]["detail"] == "Follow -> Done"));
+        for e in mine {
+            assert_eq!(e["geometry"]["type"], "Point");
+            assert!(e["properties"]["kind"].is_string() && e["properties"]["t"].is_number());
+            assert_eq!(e["properties"]["run"], 0);
+        }
+    }
+
+    // An existing file is refused, untouched; --force replaces it with the same bytes (same
+    // seed); another file from the same seed is byte-identical.
+    let before = std::fs::read(&trace).unwrap();
+    let refused = sortie_run(&bin, &["simulate", plan_s, "--runs", "2", "--trace", trace_s]);
+    assert_eq!(refused.status.code(), Some(1));
+    let e = text(&refused.stderr);
+    assert!(e.contains("trace.geojson") && e.contains("already exists") && e.contains("--force"), "{e}");
+    assert_eq!(std::fs::read(&trace).unwrap(), before);
+    let forced = sortie_run(
+        &bin,
+        &["simulate", plan_s, "--runs", "2", "--trace", trace_s, "--force"],
+    );
+    assert!(forced.status.success(), "{}", text(&forced.stderr));
+    assert_eq!(std::fs::read(&trace).unwrap(), before);
+    let again = dir.join("again.geojson");
+    let out = sortie_run(
+        &bin,
+        &["simulate", plan_s, "--runs", "2", "--json", "--trace", again.to_str().unwrap()],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("stdout stays JSON");
+    assert_eq!(std::fs::read(&again).unwrap(), before);
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+
+    // More runs, another interval; bad values are refused naming the flag.
+    let two = dir.join("two.geojson");
+    let out = sortie_run(
+        &bin,
+        &[
+            "simulate", plan_s, "--runs", "2", "--trace", two.to_str().unwrap(),
+            "--trace-runs", "2", "--trace-every", "2.5",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v2 = read_json(&two);
+    let runs: Vec<(u64, u64)> = features(&v2, "trace")
+        .iter()
+        .map(|t| {
+            (
+                t["properties"]["run"].as_u64().unwrap(),
+                t["properties"]["vehicle"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(runs, [(0, 1), (0, 2), (1, 1), (1, 2)]);
+    assert_eq!(v2["sortie"]["interval_s"], 2.5);
+    for (args, flag) in [
+        (vec!["--trace-runs", "3"], "--trace-runs"),
+        (vec!["--trace-runs", "0"], "--trace-runs"),
+        (vec!["--trace-every", "0"], "--trace-every"),
+        (vec!["--trace-every", "-1"], "--trace-every"),
+    ] {
+        let bad = dir.join("bad.geojson");
+        let mut a = vec!["simulate", plan_s, "--runs", "2", "--trace", bad.to_str().unwrap()];
+        a.extend(args.iter().copied());
+        let out = sortie_run(&bin, &a);
+        assert_ne!(out.status.code(), Some(0), "{args:?}");
+        assert!(text(&out.stderr).contains(flag), "{args:?}: {}", text(&out.stderr));
+        assert!(!bad.exists(), "{args:?}: nothing is written");
+    }
+    let usage = sortie_run(&bin, &["simulate", plan_s, "--trace-every", "2"]);
+    assert_eq!(usage.status.code(), Some(2), "--trace-every needs --trace");
+    let nodir = dir.join("no-such-dir").join("t.geojson");
+    let out = sortie_run(&bin, &["simulate", plan_s, "--runs", "1", "--trace", nodir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("does not exist"), "{}", text(&out.stderr));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn simulate_trace_of_blobs_uses_their_origin() {
+    let bin = sortie();
+    let (dir, [a, b, _]) = blobs("trace");
+    let t = dir.join("blobs.geojson");
+    let _ = std::fs::remove_file(&t);
+    let out = sortie_run(
+        &bin,
+        &[
+            "simulate",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--seed",
+            "4",
+            "--trace",
+            t.to_str().unwrap(),
+            "--trace-every",
+            "0.5",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v = read_json(&t);
+    let tracks = features(&v, "trace");
+    assert_eq!(tracks.len(), 2);
+    for (k, tr) in tracks.iter().enumerate() {
+        let p = &tr["properties"];
+        assert!(p["file"].as_str().unwrap().ends_with(&format!("v{k}.blob")));
+        assert_eq!(p["vehicle_id"], k);
+        assert!(p["min_clearance_m"].is_null(), "no true obstacles for blobs");
+        // The hand-built blobs' origin is 0°, 0°: a 50 m square there is within 0.001°.
+        for q in tr["geometry"]["coordinates"].as_array().unwrap() {
+            assert!(q[0].as_f64().unwrap().abs() < 1e-3 && q[1].as_f64().unwrap().abs() < 1e-3);
+        }
+        let ts: Vec<f64> = p["times"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(ts.windows(2).all(|w| w[1] > w[0] && w[1] - w[0] <= 0.5 + 1e-9));
+    }
+    assert_eq!(v["sortie"]["origin"], serde_json::json!([0.0, 0.0]));
+    let more = sortie_run(
+        &bin,
+        &[
+            "simulate", a.to_str().unwrap(), "--trace", dir.join("x.geojson").to_str().unwrap(),
+            "--trace-runs", "2",
+        ],
+    );
+    assert_eq!(more.status.code(), Some(1));
+    assert!(text(&more.stderr).contains("--trace-runs"), "{}", text(&more.stderr));
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -8,11 +8,21 @@
 //! `e_map` to a mapped obstacle (the true one may be `e_map` closer); a *loss of separation* is
 //! two airborne vehicles closer than the blobs' onboard separation minimum. Exit code 1 when
 //! any run collides or loses separation.
+//!
+//! `--trace FILE` writes the flown tracks and events as GeoJSON
+//! ([`sortie_planner::export::trace_geojson`]): in DIR mode of runs `0..--trace-runs` (replays
+//! of the campaign's runs with the same seeds), converted to lon/lat with the plan's frame; in
+//! BLOB mode of the one run, each vehicle converted with the geographic origin its blob carries
+//! (a hand-built blob with origin 0°, 0° lands at 0°N 0°E). An existing FILE is refused unless
+//! `--force`; the file is written to a temporary name and renamed into place.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use anyhow::{Context, bail};
-use sortie_sim::{Fleet, GpsConfig, GustConfig, SimConfig, WindConfig, World, report};
+use sortie_planner::export::trace_geojson::{TraceContext, TracedRun, trace_geojson};
+use sortie_planner::map::Frame;
+use sortie_sim::{Fleet, GpsConfig, GustConfig, SimConfig, TraceConfig, WindConfig, World, report};
 
 /// Arguments of `sortie simulate`.
 #[derive(Debug, clap::Args)]
@@ -39,6 +49,97 @@ pub struct Args {
     /// GPS circular error probable, m (0 = perfect position).
     #[arg(long, default_value_t = 2.0, value_name = "M")]
     cep: f64,
+    /// Write the flown tracks (one LineString per run and vehicle, [lon, lat, alt]) and the
+    /// events (state changes, alarms, failsafes, collisions, losses of separation) as GeoJSON.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
+    /// Sampling interval of the trace, seconds of mission time (rounded to control periods).
+    #[arg(long, value_name = "SECONDS", default_value_t = 1.0, requires = "trace")]
+    trace_every: f64,
+    /// Plan-directory mode: trace runs 0..N of the campaign.
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "trace")]
+    trace_runs: u64,
+    /// Overwrite an existing trace FILE.
+    #[arg(long, requires = "trace")]
+    force: bool,
+}
+
+/// Refuses a trace target that cannot or must not be written, before any work is done.
+fn check_trace_target(path: &Path, force: bool) -> anyhow::Result<()> {
+    let shown = path.display();
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => bail!("--trace {shown}: is a directory, not a file"),
+        Ok(_) if !force => bail!(
+            "--trace {shown}: the file already exists; refusing to overwrite it (pass --force to \
+             replace it)"
+        ),
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => bail!("--trace {shown}: {e}"),
+    }
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !parent.is_dir() {
+        bail!(
+            "--trace {shown}: directory {} does not exist",
+            parent.display()
+        );
+    }
+    if path.file_name().is_none() {
+        bail!("--trace {shown}: not a file name");
+    }
+    Ok(())
+}
+
+/// Writes the trace of `runs` to `path` via a temporary file in the same directory and a
+/// rename; reports what was written on stderr (`--json`) or stdout.
+fn write_trace(
+    path: &Path,
+    force: bool,
+    runs: &[TracedRun],
+    ctx: &TraceContext<'_>,
+    json: bool,
+) -> anyhow::Result<()> {
+    let t0 = Instant::now();
+    let (text, counts) = trace_geojson(runs, ctx);
+    // Checked before the flights; checked again in case the file appeared meanwhile.
+    check_trace_target(path, force)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, text.as_bytes())
+        .with_context(|| format!("--trace: cannot write {}", tmp.display()))?;
+    if let Err(e) = std::fs::rename(&tmp, path) {
+        let _ = std::fs::remove_file(&tmp);
+        bail!("--trace {}: cannot rename into place: {e}", path.display());
+    }
+    let ms = 1e3 * t0.elapsed().as_secs_f64();
+    let line = format!(
+        "trace: {} ({} track(s), {} samples, {} events; {} bytes) written in {ms:.1} ms",
+        path.display(),
+        counts.tracks,
+        counts.samples,
+        counts.events,
+        text.len()
+    );
+    if json {
+        eprintln!("{line}");
+    } else {
+        println!("{line}");
+    }
+    Ok(())
+}
+
+/// The frame of a blob's geographic origin.
+fn origin_frame(m: &sortie_core::Mission) -> Frame {
+    Frame::new(
+        f64::from(m.origin.lon_e7) * 1e-7,
+        f64::from(m.origin.lat_e7) * 1e-7,
+    )
 }
 
 fn parse_wind(s: &str) -> Result<(f64, f64), String> {
@@ -67,7 +168,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.cep
         );
     }
-    if args.blobs.len() == 1 && args.blobs[0].is_dir() {
+    let dir_mode = args.blobs.len() == 1 && args.blobs[0].is_dir();
+    if let Some(path) = &args.trace {
+        if !(args.trace_every.is_finite() && args.trace_every > 0.0) {
+            bail!(
+                "--trace-every {}: must be a positive number of seconds",
+                args.trace_every
+            );
+        }
+        if args.trace_runs == 0 {
+            bail!("--trace-runs 0: trace at least one run");
+        }
+        if dir_mode && args.trace_runs > args.runs {
+            bail!(
+                "--trace-runs {}: more than the {} run(s) of --runs",
+                args.trace_runs,
+                args.runs
+            );
+        }
+        if !dir_mode && args.trace_runs > 1 {
+            bail!(
+                "--trace-runs {}: blobs are flown once (seed --seed); trace more runs of a plan \
+                 directory with --runs",
+                args.trace_runs
+            );
+        }
+        check_trace_target(path, args.force)?;
+    }
+    if dir_mode {
         return simulate_dir(&args);
     }
     let names: Vec<String> = args.blobs.iter().map(|p| p.display().to_string()).collect();
@@ -99,7 +227,33 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         },
     )?;
     let world = World::empty();
-    let metrics = sortie_sim::run(&fleet, &world, &config);
+    let metrics = match &args.trace {
+        None => sortie_sim::run(&fleet, &world, &config),
+        Some(path) => {
+            let tc = TraceConfig {
+                every: args.trace_every,
+                collision_clearance: 0.0,
+                separation: fleet
+                    .missions()
+                    .map(|m| f64::from(m.failsafe.separation))
+                    .fold(f64::INFINITY, f64::min),
+            };
+            let (metrics, trace) = sortie_sim::run_traced(&fleet, &world, &config, &tc)?;
+            let frames: Vec<Frame> = fleet.missions().map(origin_frame).collect();
+            let run = TracedRun {
+                run: 0,
+                metrics: metrics.clone(),
+                trace,
+            };
+            let ctx = TraceContext {
+                frames: &frames,
+                files: &names,
+                obstacles: !world.obstacles().is_empty(),
+            };
+            write_trace(path, args.force, std::slice::from_ref(&run), &ctx, args.json)?;
+            metrics
+        }
+    };
     if args.json {
         let out = serde_json::json!({
             "files": names,
@@ -123,24 +277,33 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
     let dir = &args.blobs[0];
     let d = fly::load_plan_dir(dir).map_err(anyhow::Error::msg)?;
     let world = fly::world(&d.obstacles_enu).map_err(anyhow::Error::msg)?;
-    let t0 = std::time::Instant::now();
-    let v = fly::fly(
-        d.blobs,
-        &world,
-        fly::FlyOptions {
-            runs: args.runs,
-            seed: args.seed,
-            gps_cep_m: args.cep,
-            gust_accel: GustConfig::PAPER.accel,
-            steady_wind: args.wind.map_or([0.0; 3], |(speed, dir)| {
-                WindConfig::from_speed_direction(speed, dir).steady
-            }),
-            e_map_m: d.e_map_m,
-            separation_m: d.separation_m,
-        },
-    )
-    .map_err(anyhow::Error::msg)?;
+    let fleet = fly::fleet(d.blobs).map_err(anyhow::Error::msg)?;
+    let options = fly::FlyOptions {
+        runs: args.runs,
+        seed: args.seed,
+        gps_cep_m: args.cep,
+        gust_accel: GustConfig::PAPER.accel,
+        steady_wind: args.wind.map_or([0.0; 3], |(speed, dir)| {
+            WindConfig::from_speed_direction(speed, dir).steady
+        }),
+        e_map_m: d.e_map_m,
+        separation_m: d.separation_m,
+    };
+    let t0 = Instant::now();
+    let v = fly::fly_fleet(&fleet, &world, options);
     let secs = t0.elapsed().as_secs_f64();
+    // The trace is written before the verdict: it matters most when a run went wrong.
+    if let Some(path) = &args.trace {
+        let runs = fly::trace_runs(&fleet, &world, options, args.trace_runs, args.trace_every)
+            .map_err(anyhow::Error::msg)?;
+        let frames = vec![d.frame; fleet.len()];
+        let ctx = TraceContext {
+            frames: &frames,
+            files: &[],
+            obstacles: !world.obstacles().is_empty(),
+        };
+        write_trace(path, args.force, &runs, &ctx, args.json)?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {

@@ -1,7 +1,9 @@
-//! Exports: GeoJSON layers and SVG figures (roadmap), KML and the plan's GeoJSON and figures.
+//! Exports: GeoJSON layers and SVG figures (roadmap), KML and the plan's GeoJSON and figures,
+//! and the flown tracks of `sortie simulate --trace`.
 
 pub mod geojson;
 pub mod kml;
 pub mod plan_geojson;
 pub mod plan_svg;
 pub mod svg;
+pub mod trace_geojson;

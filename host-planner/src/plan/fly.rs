@@ -7,8 +7,13 @@
 //! A loss of separation is two airborne vehicles closer (3D) than the onboard separation minimum
 //! written in the blobs.
 
+use rayon::prelude::*;
 use serde::Serialize;
-use sortie_sim::{Campaign, Fleet, GustConfig, Obstacle, SimConfig, World, WorldOptions};
+use sortie_sim::{
+    Campaign, Fleet, GustConfig, Obstacle, SimConfig, TraceConfig, World, WorldOptions,
+};
+
+use crate::export::trace_geojson::TracedRun;
 
 /// Cross-track errors are measured exactly up to this, metres.
 pub const CROSS_TRACK_CAP_M: f64 = 50.0;
@@ -66,13 +71,16 @@ pub fn world(obstacles: &[Vec<[f64; 2]>]) -> Result<World, String> {
     World::new(obs, WorldOptions::default()).map_err(|e| e.to_string())
 }
 
-/// Flies `blobs` over `world` `options.runs` times in parallel.
-pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
-    let cfg0 = SimConfig::default();
-    let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
+/// The fleet of a plan's blobs (decoded and validated once).
+pub fn fleet(blobs: Vec<Vec<u8>>) -> Result<Fleet, String> {
+    Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())
+}
+
+/// The simulation settings of `options` (the seed is the base seed; runs derive theirs).
+pub fn sim_config(options: &FlyOptions) -> SimConfig {
     let mut cfg = SimConfig {
         seed: options.seed,
-        ..cfg0
+        ..SimConfig::default()
     };
     cfg.gps.cep = options.gps_cep_m;
     cfg.wind.steady = options.steady_wind;
@@ -80,7 +88,53 @@ pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<Fl
         accel: options.gust_accel,
         ..GustConfig::PAPER
     });
-    let campaign = sortie_sim::monte_carlo(&fleet, world, &cfg, options.runs, options.seed);
+    cfg
+}
+
+/// Flies `blobs` over `world` `options.runs` times in parallel.
+pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
+    Ok(fly_fleet(&fleet(blobs)?, world, options))
+}
+
+/// Traces of the campaign's runs `0..runs`: the same seeds as [`fly_fleet`]'s runs (so the same
+/// flights, metric for metric), replayed with the recorder on, in parallel, in index order.
+/// Collision events at the map error `e_map`, separation events at the onboard minimum.
+pub fn trace_runs(
+    fleet: &Fleet,
+    world: &World,
+    options: FlyOptions,
+    runs: u64,
+    every_s: f64,
+) -> Result<Vec<TracedRun>, String> {
+    let tc = TraceConfig {
+        every: every_s,
+        collision_clearance: options.e_map_m,
+        separation: options.separation_m,
+    };
+    tc.validate()?;
+    let cfg = sim_config(&options);
+    (0..runs)
+        .into_par_iter()
+        .map(|run| {
+            let c = SimConfig {
+                seed: sortie_sim::seed::run_seed(options.seed, run),
+                ..cfg
+            };
+            sortie_sim::run_traced(fleet, world, &c, &tc)
+                .map(|(metrics, trace)| TracedRun {
+                    run,
+                    metrics,
+                    trace,
+                })
+                .map_err(|e| e.to_string())
+        })
+        .collect()
+}
+
+/// Flies `fleet` over `world` `options.runs` times in parallel.
+pub fn fly_fleet(fleet: &Fleet, world: &World, options: FlyOptions) -> FlyVerdict {
+    let cfg = sim_config(&options);
+    let campaign = sortie_sim::monte_carlo(fleet, world, &cfg, options.runs, options.seed);
     let collision_runs = campaign
         .runs
         .iter()
@@ -106,7 +160,7 @@ pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<Fl
         .iter()
         .map(|r| r.max_cross_track)
         .fold(0.0, f64::max);
-    Ok(FlyVerdict {
+    FlyVerdict {
         options,
         collision_runs,
         separation_loss_runs,
@@ -116,7 +170,7 @@ pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<Fl
         max_cross_track_m,
         vehicle_steps: campaign.vehicle_steps,
         campaign,
-    })
+    }
 }
 
 /// A plan directory read back for simulation.
@@ -131,6 +185,9 @@ pub struct PlanDir {
     pub e_map_m: f64,
     /// The onboard separation minimum of the blobs, m.
     pub separation_m: f64,
+    /// The plan's frame, recovered from the blobs' origin (the planner's `map::Frame` origin,
+    /// stored rounded to 1e-7° ≈ 1 cm): ENU metres ↔ lon/lat as in `plan.geojson`.
+    pub frame: crate::map::Frame,
 }
 
 /// Reads the blobs and the true obstacles of a plan directory.
@@ -194,6 +251,7 @@ pub fn load_plan_dir(dir: &std::path::Path) -> Result<PlanDir, String> {
         obstacles_enu,
         e_map_m: f64::from(m.budget.e_map),
         separation_m: f64::from(m.failsafe.separation),
+        frame,
     })
 }
 
@@ -251,6 +309,7 @@ mod tests {
             }
         }
         let w = world(&obstacles).unwrap();
+        let blobs_again = blobs.clone();
         let v = fly(
             blobs,
             &w,
@@ -268,5 +327,18 @@ mod tests {
         assert_eq!(v.collision_runs, 0, "min clearance {}", v.min_clearance_m);
         assert_eq!(v.separation_loss_runs, 0, "{:?}", v.min_separation_m);
         assert_eq!(v.incomplete_runs, 0);
+
+        // Traced replays are the campaign's runs: same seeds, same summaries.
+        let f = fleet(blobs_again).unwrap();
+        let traced = trace_runs(&f, &w, v.options, 3, 1.0).unwrap();
+        assert_eq!(traced.len(), 3);
+        for (t, r) in traced.iter().zip(&v.campaign.runs) {
+            assert_eq!(t.run, r.index);
+            assert_eq!(t.trace.seed, r.seed);
+            assert_eq!(sortie_sim::montecarlo::RunSummary::of(t.run, &t.metrics), *r);
+            assert_eq!(t.trace.vehicles.len(), 4);
+            assert!(t.trace.vehicles.iter().all(|v| v.samples.len() > 10));
+        }
+        assert!(trace_runs(&f, &w, v.options, 1, 0.0).unwrap_err().contains("every"));
     }
 }
