@@ -169,6 +169,8 @@ pub fn state_name(s: FlightState) -> &'static str {
         FlightState::Fallback => "Fallback",
         FlightState::Return => "Return",
         FlightState::Done => "Done",
+        #[allow(unreachable_patterns)] // `FlightState` is non-exhaustive
+        _ => "Unknown",
     }
 }
 
@@ -239,7 +241,8 @@ pub(crate) struct Recorder {
     pub(crate) trace: VehicleTrace,
     /// Smallest clearance of the current below-threshold episode (NaN when outside).
     pub(crate) collision_min: f64,
-    /// Sample at the next step (an event was logged at the end of the previous one).
+    /// Take a sample at this step (a harness event was logged during it) or, for an event at the
+    /// end of the previous step, at this one.
     pub(crate) sample_next: bool,
 }
 
@@ -281,9 +284,10 @@ impl Recorder {
         });
     }
 
-    /// Feeds an exact clearance query; logs threshold crossings.
+    /// Feeds an exact clearance query; logs threshold crossings (and asks for a sample then).
     pub(crate) fn clearance(&mut self, t: f64, position: V3, value: f64, threshold: f64) {
         let inside = !self.collision_min.is_nan();
+        let events = self.trace.events.len();
         if value < threshold {
             if inside {
                 self.collision_min = self.collision_min.min(value);
@@ -307,6 +311,9 @@ impl Recorder {
                 format!("clearance back to {value:.2} m (smallest {min:.2} m)"),
                 None,
             );
+        }
+        if self.trace.events.len() > events {
+            self.sample_next = true;
         }
     }
 }
@@ -354,7 +361,7 @@ mod tests {
     fn clearance_episodes_are_logged_once_with_their_minimum() {
         let mut r = Recorder::new(3);
         let p = [0.0; 3];
-        for (t, v) in [(0.0, 9.0), (1.0, 5.0), (2.0, 4.0), (3.0, 5.5), (4.0, 7.0), (5.0, 6.5)] {
+        for (t, v) in [(0.0, 9.0), (1.0, 5.0), (2.0, 4.0), (3.0, 5.5), (4.0, 7.0), (5.0, 5.9)] {
             r.clearance(t, p, v, 6.0);
         }
         let kinds: Vec<_> = r.trace.events.iter().map(|e| (e.t, e.kind)).collect();

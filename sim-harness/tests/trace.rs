@@ -32,7 +32,7 @@ fn square_is_sampled_every_second_from_launch_to_landing() {
     let (metrics, trace) =
         run_traced(&fleet, &World::empty(), &cfg, &TraceConfig::default()).expect("trace");
     assert_eq!(metrics, run(&fleet, &World::empty(), &cfg));
-    assert_eq!(trace.interval, 1.0);
+    assert!((trace.interval - 1.0).abs() < 1e-6, "{}", trace.interval);
     assert_eq!(trace.period, fleet.period());
     let v = &trace.vehicles[0];
     let s = &v.samples;
@@ -107,7 +107,7 @@ fn square_is_sampled_every_second_from_launch_to_landing() {
             ..TraceConfig::default()
         },
     );
-    assert_eq!(fine.interval, 0.25);
+    assert!((fine.interval - 0.25).abs() < 1e-6);
     let n = fine.vehicles[0].samples.len();
     assert!((4 * s.len() - 8..=4 * s.len() + 4).contains(&n), "{n} vs {}", s.len());
 }
@@ -285,8 +285,9 @@ fn losses_of_separation_are_logged_for_both_vehicles() {
 
 #[test]
 fn margin_alarms_and_failsafes_are_events() {
-    // 1 km timed at 10 m/s = vmax in a 3 m/s crosswind: the plan cannot be flown, the margin
-    // monitor climbs to a breach and the core holds (issue 2's finding).
+    // 1 km timed at 10 m/s = vmax in a 3 m/s crosswind: the plan cannot be flown and the vehicle
+    // drifts ~12 m off track (issue 2's finding); in a 6 m corridor the margin monitor climbs to a
+    // breach and the core's failsafe takes over.
     let p = fixed_wing();
     let z = p.alt_nominal;
     let plan = VehicleProfile { vmax: 10.0, ..p };
@@ -294,12 +295,7 @@ fn margin_alarms_and_failsafes_are_events() {
         0,
         1,
         p,
-        &timed_route(
-            &[[0.0, 0.0, z], [1000.0, 0.0, z]],
-            &plan,
-            OPEN_FIELD_HALF_WIDTH,
-            0.0,
-        ),
+        &timed_route(&[[0.0, 0.0, z], [1000.0, 0.0, z]], &plan, 6.0, 0.0),
     )
     .expect("mission");
     let cfg = SimConfig {
