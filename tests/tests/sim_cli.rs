@@ -309,7 +309,14 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
             .filter(|e| e["properties"]["vehicle"] == k)
             .collect();
         assert!(mine.iter().any(|e| e["properties"]["detail"] == "PreFlight -> Follow"));
-        assert!(mine.iter().any(|e| e["properties"]["detail"] == "Follow -> Done"));
+        // Landing from Follow, or from Fallback when the core evades at the base.
+        assert!(
+            mine.iter().any(|e| e["properties"]["kind"] == "state"
+                && e["properties"]["detail"]
+                    .as_str()
+                    .is_some_and(|d| d.ends_with("-> Done"))),
+            "vehicle {k} never landed: {mine:?}"
+        );
         for e in mine {
             assert_eq!(e["geometry"]["type"], "Point");
             assert!(e["properties"]["kind"].is_string() && e["properties"]["t"].is_number());
