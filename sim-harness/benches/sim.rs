@@ -11,7 +11,8 @@ use sortie_core::autopilot::{Autopilot, NeighbourReport, StepInput};
 use sortie_core::mission::{Mission, VehicleProfile};
 use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 use sortie_sim::{
-    Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, WindConfig, World, WorldOptions, monte_carlo,
+    Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, TraceConfig, WindConfig, World, WorldOptions,
+    monte_carlo, run_traced,
 };
 
 /// A lawnmower survey of `lanes` passes, `length` m long and 20 m apart, offset by `x0`.
@@ -169,6 +170,28 @@ fn main() {
             );
         }
     }
+    // The cost of tracing (opt-in): the same 4-vehicle campaign through `run_traced` with the
+    // default 1 s samples, one thread.
+    let (missions, world) = fleet_missions(4);
+    let fleet = Fleet::from_missions(missions, 50.0).expect("valid bench fleet");
+    let tc = TraceConfig::default();
+    let cpu0 = cpu_seconds();
+    let mut steps = 0u64;
+    let mut samples = 0usize;
+    for i in 0..16u64 {
+        let cfg = SimConfig {
+            seed: sortie_sim::seed::run_seed(7, i),
+            ..config
+        };
+        let (m, t) = run_traced(&fleet, &world, &cfg, &tc).expect("valid trace config");
+        steps += m.vehicle_steps;
+        samples += t.vehicles.iter().map(|v| v.samples.len()).sum::<usize>();
+    }
+    let cpu = cpu_seconds() - cpu0;
+    println!(
+        "traced (run_traced, 1 s samples), 4 vehicles, 16 runs: {:.1} cpu ns/step, {samples} samples",
+        1e9 * cpu / steps as f64
+    );
     let (missions, _) = fleet_missions(16);
     println!();
     for neighbours in [0usize, 3, 15] {

@@ -326,7 +326,7 @@ struct Flyer<'a> {
     margin_max: MarginLevel,
     alarms: AlarmsSeen,
     /// Traced runs only: the recorder and the collision-event threshold (−∞ untraced).
-    rec: Option<Recorder>,
+    rec: Option<Box<Recorder>>,
     cl_threshold: f64,
 }
 
@@ -394,7 +394,7 @@ impl<'a> Flyer<'a> {
             transitions: Vec::with_capacity(8),
             margin_max: MarginLevel::Normal,
             alarms: AlarmsSeen::default(),
-            rec: trace.map(|_| Recorder::new(entry.mission.vehicle_id)),
+            rec: trace.map(|_| Box::new(Recorder::new(entry.mission.vehicle_id))),
             cl_threshold: trace.map_or(f64::NEG_INFINITY, |c| c.collision_clearance),
         }
     }
