@@ -11,8 +11,8 @@ use sortie_core::autopilot::{Autopilot, NeighbourReport, StepInput};
 use sortie_core::mission::{Mission, VehicleProfile};
 use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
 use sortie_sim::{
-    Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, TraceConfig, WindConfig, World, WorldOptions,
-    monte_carlo, run_traced,
+    Fleet, GpsConfig, GustConfig, Obstacle, SimConfig, TraceConfig, WindConfig, World,
+    WorldOptions, monte_carlo, run_traced,
 };
 
 /// A lawnmower survey of `lanes` passes, `length` m long and 20 m apart, offset by `x0`.

@@ -745,7 +745,7 @@ fn run_loop<const TRACE: bool>(
     let mut k = 0u64;
     while k < steps_max {
         t = k as f64 * dt;
-        let due = TRACE && (k % stride == 0 || k + 1 == steps_max);
+        let due = TRACE && (k.is_multiple_of(stride) || k + 1 == steps_max);
         // Neighbour reports at t: every airborne vehicle's estimate (none for a lone vehicle).
         reports.clear();
         if n > 1 {
@@ -811,7 +811,15 @@ fn run_loop<const TRACE: bool>(
                 let d2 = dot(d, d);
                 *pair = (d2.sqrt(), odometer[i] + odometer[j]);
                 if TRACE {
-                    separation_event(&mut flyers, &mut sep_loss[p - 1], (i, j), &pos, d2, t + dt, sep_threshold2);
+                    separation_event(
+                        &mut flyers,
+                        &mut sep_loss[p - 1],
+                        (i, j),
+                        &pos,
+                        d2,
+                        t + dt,
+                        sep_threshold2,
+                    );
                 }
                 if d2 < min_sep2[i] {
                     min_sep2[i] = d2;
@@ -871,7 +879,10 @@ fn separation_event(
     t: f64,
     threshold2: f64,
 ) {
-    let ids = [flyers[i].entry.mission.vehicle_id, flyers[j].entry.mission.vehicle_id];
+    let ids = [
+        flyers[i].entry.mission.vehicle_id,
+        flyers[j].entry.mission.vehicle_id,
+    ];
     let (kind, detail) = if d2 < threshold2 {
         if episode.is_nan() {
             *episode = d2;

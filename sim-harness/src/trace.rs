@@ -209,7 +209,9 @@ pub fn describe(e: &Event) -> (&'static str, String, Option<u8>) {
             Some(vehicle),
         ),
         EventKind::ConflictCleared => ("conflict_cleared", String::new(), None),
-        EventKind::Layer { altitude } => ("layer", format!("target altitude {altitude:.1} m"), None),
+        EventKind::Layer { altitude } => {
+            ("layer", format!("target altitude {altitude:.1} m"), None)
+        }
         EventKind::LaunchReversed => ("launch_reversed", String::new(), None),
         EventKind::Contingency { lost, waypoints } => (
             "contingency",
@@ -361,13 +363,24 @@ mod tests {
     fn clearance_episodes_are_logged_once_with_their_minimum() {
         let mut r = Recorder::new(3);
         let p = [0.0; 3];
-        for (t, v) in [(0.0, 9.0), (1.0, 5.0), (2.0, 4.0), (3.0, 5.5), (4.0, 7.0), (5.0, 5.9)] {
+        for (t, v) in [
+            (0.0, 9.0),
+            (1.0, 5.0),
+            (2.0, 4.0),
+            (3.0, 5.5),
+            (4.0, 7.0),
+            (5.0, 5.9),
+        ] {
             r.clearance(t, p, v, 6.0);
         }
         let kinds: Vec<_> = r.trace.events.iter().map(|e| (e.t, e.kind)).collect();
         assert_eq!(
             kinds,
-            [(1.0, "collision"), (4.0, "collision_cleared"), (5.0, "collision")]
+            [
+                (1.0, "collision"),
+                (4.0, "collision_cleared"),
+                (5.0, "collision")
+            ]
         );
         assert!(r.trace.events[1].detail.contains("smallest 4.00"));
     }

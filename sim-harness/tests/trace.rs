@@ -42,13 +42,18 @@ fn square_is_sampled_every_second_from_launch_to_landing() {
     let first = s[0];
     assert_eq!(first.t, 0.0);
     assert_eq!(first.state, "Follow");
-    for k in 0..3 {
-        assert!((first.position[k] - f64::from(start[k])).abs() < 1e-4);
+    for (got, want) in first.position.iter().zip(start) {
+        assert!((got - f64::from(want)).abs() < 1e-4);
     }
     let last = s[s.len() - 1];
     assert_eq!(last.state, "Done");
     let vm = &metrics.vehicles[0];
-    assert!((last.t - vm.flight_time).abs() < 1e-9, "{} vs {}", last.t, vm.flight_time);
+    assert!(
+        (last.t - vm.flight_time).abs() < 1e-9,
+        "{} vs {}",
+        last.t,
+        vm.flight_time
+    );
     let d = ((last.position[0] - f64::from(end[0])).powi(2)
         + (last.position[1] - f64::from(end[1])).powi(2))
     .sqrt();
@@ -73,11 +78,16 @@ fn square_is_sampled_every_second_from_launch_to_landing() {
         );
     }
     for p in s {
-        let on_grid = ((p.t / dt).round() as u64) % 100 == 0;
+        let on_grid = ((p.t / dt).round() as u64).is_multiple_of(100);
         let event = event_times.iter().any(|e| (e - p.t).abs() < 1e-9);
         assert!(on_grid || event || p.t == last.t, "stray sample at {}", p.t);
         // The fixed-wing keeps flying at ≥ vmin; the core's state is recorded each sample.
-        assert!(p.ground_speed >= 5.0 - 1e-6, "{} m/s at {}", p.ground_speed, p.t);
+        assert!(
+            p.ground_speed >= 5.0 - 1e-6,
+            "{} m/s at {}",
+            p.ground_speed,
+            p.t
+        );
         assert!(p.cross_track >= 0.0 && p.cross_track < 5.0);
         assert_eq!(p.clearance, World::empty().cap());
     }
@@ -92,7 +102,10 @@ fn square_is_sampled_every_second_from_launch_to_landing() {
         .collect();
     assert_eq!(
         st,
-        [("state", "PreFlight -> Follow"), ("state", "Follow -> Done")]
+        [
+            ("state", "PreFlight -> Follow"),
+            ("state", "Follow -> Done")
+        ]
     );
     assert_eq!(v.events[0].t, first.t);
     assert_eq!(v.events[1].t, last.t);
@@ -109,7 +122,11 @@ fn square_is_sampled_every_second_from_launch_to_landing() {
     );
     assert!((fine.interval - 0.25).abs() < 1e-6);
     let n = fine.vehicles[0].samples.len();
-    assert!((4 * s.len() - 8..=4 * s.len() + 4).contains(&n), "{n} vs {}", s.len());
+    assert!(
+        (4 * s.len() - 8..=4 * s.len() + 4).contains(&n),
+        "{n} vs {}",
+        s.len()
+    );
 }
 
 #[test]
@@ -124,8 +141,13 @@ fn tracing_changes_no_metric_and_is_deterministic() {
     .expect("world");
     let p = fixed_wing();
     let z = p.alt_nominal;
-    let a = mission(0, 2, p, &sortie_sim::scenario::square(50.0, &p, OPEN_FIELD_HALF_WIDTH))
-        .expect("a");
+    let a = mission(
+        0,
+        2,
+        p,
+        &sortie_sim::scenario::square(50.0, &p, OPEN_FIELD_HALF_WIDTH),
+    )
+    .expect("a");
     let b = mission(
         1,
         2,
@@ -204,16 +226,36 @@ fn collisions_are_found_at_the_exact_step_with_or_without_skip_bounds() {
     let k: Vec<&str> = ev.iter().map(|e| e.kind).collect();
     assert_eq!(
         k,
-        ["collision", "collision_cleared", "collision", "collision_cleared"],
+        [
+            "collision",
+            "collision_cleared",
+            "collision",
+            "collision_cleared"
+        ],
         "{ev:#?}"
     );
-    assert!(ev[0].position[0] < 15.0 && ev[0].position[1].abs() < 1.0, "{:?}", ev[0]);
-    assert!(ev[1].detail.contains("smallest 7.") || ev[1].detail.contains("smallest 8."), "{}", ev[1].detail);
-    assert!(ev[3].detail.contains("smallest -"), "inside the building: {}", ev[3].detail);
+    assert!(
+        ev[0].position[0] < 15.0 && ev[0].position[1].abs() < 1.0,
+        "{:?}",
+        ev[0]
+    );
+    assert!(
+        ev[1].detail.contains("smallest 7.") || ev[1].detail.contains("smallest 8."),
+        "{}",
+        ev[1].detail
+    );
+    assert!(
+        ev[3].detail.contains("smallest -"),
+        "inside the building: {}",
+        ev[3].detail
+    );
     // A sample at each event step lies on the track at the event's position.
     let s = &fast.vehicles[0].samples;
     for e in &ev {
-        let p = s.iter().find(|p| p.t == e.t).expect("a sample at the event");
+        let p = s
+            .iter()
+            .find(|p| p.t == e.t)
+            .expect("a sample at the event");
         assert_eq!(p.position, e.position);
         assert_eq!(p.clearance < 9.0, e.kind == "collision");
     }
@@ -224,7 +266,12 @@ fn losses_of_separation_are_logged_for_both_vehicles() {
     let p = fixed_wing();
     let z = p.alt_nominal;
     // East along y = 0 and north along x = 100, crossing at (100, 0) at one altitude.
-    let a = timed_route(&[[0.0, 0.0, z], [200.0, 0.0, z]], &p, OPEN_FIELD_HALF_WIDTH, 0.0);
+    let a = timed_route(
+        &[[0.0, 0.0, z], [200.0, 0.0, z]],
+        &p,
+        OPEN_FIELD_HALF_WIDTH,
+        0.0,
+    );
     let b = timed_route(
         &[[100.0, -100.0, z], [100.0, 100.0, z]],
         &p,

@@ -228,8 +228,17 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
         &bin,
         &["simulate", plan_s, "--runs", "2", "--trace", trace_s],
     );
-    assert!(out.status.success(), "{}{}", text(&out.stdout), text(&out.stderr));
-    assert!(text(&out.stdout).contains("trace: "), "{}", text(&out.stdout));
+    assert!(
+        out.status.success(),
+        "{}{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    assert!(
+        text(&out.stdout).contains("trace: "),
+        "{}",
+        text(&out.stdout)
+    );
     let v = read_json(&trace);
     assert_eq!(v["type"], "FeatureCollection");
     assert_eq!(v["sortie"]["interval_s"], 1.0);
@@ -237,7 +246,10 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
     // The map's mission area: the buildings' bounding box grown by the default 40 m margin,
     // plus 10 m for the turn overshoot of the tracks (computed here from the map file alone).
     let mut pts = Vec::new();
-    for f in read_json(&map)["features"].as_array().expect("map features") {
+    for f in read_json(&map)["features"]
+        .as_array()
+        .expect("map features")
+    {
         lonlats(&f["geometry"]["coordinates"], &mut pts);
     }
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
@@ -270,7 +282,9 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
         assert_eq!(p["completed"], true, "{p}");
         assert!(p["min_clearance_m"].as_f64().expect("obstacles present") > 0.0);
         assert_eq!(t["geometry"]["type"], "LineString");
-        let c = t["geometry"]["coordinates"].as_array().expect("coordinates");
+        let c = t["geometry"]["coordinates"]
+            .as_array()
+            .expect("coordinates");
         let times = p["times"].as_array().expect("times");
         let speeds = p["speeds"].as_array().expect("speeds");
         assert!(c.len() > 60, "{} samples", c.len());
@@ -299,7 +313,10 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
         let ts: Vec<f64> = times.iter().map(|x| x.as_f64().unwrap()).collect();
         assert!(ts.windows(2).all(|w| w[1] > w[0]), "times not increasing");
         assert!(ts.windows(2).all(|w| w[1] - w[0] <= 1.0 + 1e-9));
-        assert!(speeds.iter().all(|s| s.as_f64().unwrap() <= 12.0), "multirotor vmax 10 m/s + gust");
+        assert!(
+            speeds.iter().all(|s| s.as_f64().unwrap() <= 12.0),
+            "multirotor vmax 10 m/s + gust"
+        );
     }
     // Events: at least launch and landing per vehicle, each with kind, t, vehicle, run.
     let events = features(&v, "event");
@@ -308,7 +325,10 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
             .iter()
             .filter(|e| e["properties"]["vehicle"] == k)
             .collect();
-        assert!(mine.iter().any(|e| e["properties"]["detail"] == "PreFlight -> Follow"));
+        assert!(
+            mine.iter()
+                .any(|e| e["properties"]["detail"] == "PreFlight -> Follow")
+        );
         // Landing from Follow, or from Fallback when the core evades at the base.
         assert!(
             mine.iter().any(|e| e["properties"]["kind"] == "state"
@@ -327,21 +347,37 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
     // An existing file is refused, untouched; --force replaces it with the same bytes (same
     // seed); another file from the same seed is byte-identical.
     let before = std::fs::read(&trace).unwrap();
-    let refused = sortie_run(&bin, &["simulate", plan_s, "--runs", "2", "--trace", trace_s]);
+    let refused = sortie_run(
+        &bin,
+        &["simulate", plan_s, "--runs", "2", "--trace", trace_s],
+    );
     assert_eq!(refused.status.code(), Some(1));
     let e = text(&refused.stderr);
-    assert!(e.contains("trace.geojson") && e.contains("already exists") && e.contains("--force"), "{e}");
+    assert!(
+        e.contains("trace.geojson") && e.contains("already exists") && e.contains("--force"),
+        "{e}"
+    );
     assert_eq!(std::fs::read(&trace).unwrap(), before);
     let forced = sortie_run(
         &bin,
-        &["simulate", plan_s, "--runs", "2", "--trace", trace_s, "--force"],
+        &[
+            "simulate", plan_s, "--runs", "2", "--trace", trace_s, "--force",
+        ],
     );
     assert!(forced.status.success(), "{}", text(&forced.stderr));
     assert_eq!(std::fs::read(&trace).unwrap(), before);
     let again = dir.join("again.geojson");
     let out = sortie_run(
         &bin,
-        &["simulate", plan_s, "--runs", "2", "--json", "--trace", again.to_str().unwrap()],
+        &[
+            "simulate",
+            plan_s,
+            "--runs",
+            "2",
+            "--json",
+            "--trace",
+            again.to_str().unwrap(),
+        ],
     );
     assert!(out.status.success(), "{}", text(&out.stderr));
     serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("stdout stays JSON");
@@ -358,8 +394,16 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
     let out = sortie_run(
         &bin,
         &[
-            "simulate", plan_s, "--runs", "2", "--trace", two.to_str().unwrap(),
-            "--trace-runs", "2", "--trace-every", "2.5",
+            "simulate",
+            plan_s,
+            "--runs",
+            "2",
+            "--trace",
+            two.to_str().unwrap(),
+            "--trace-runs",
+            "2",
+            "--trace-every",
+            "2.5",
         ],
     );
     assert!(out.status.success(), "{}", text(&out.stderr));
@@ -382,19 +426,44 @@ fn simulate_trace_writes_geojson_tracks_of_a_plan() {
         (vec!["--trace-every", "-1"], "--trace-every"),
     ] {
         let bad = dir.join("bad.geojson");
-        let mut a = vec!["simulate", plan_s, "--runs", "2", "--trace", bad.to_str().unwrap()];
+        let mut a = vec![
+            "simulate",
+            plan_s,
+            "--runs",
+            "2",
+            "--trace",
+            bad.to_str().unwrap(),
+        ];
         a.extend(args.iter().copied());
         let out = sortie_run(&bin, &a);
         assert_ne!(out.status.code(), Some(0), "{args:?}");
-        assert!(text(&out.stderr).contains(flag), "{args:?}: {}", text(&out.stderr));
+        assert!(
+            text(&out.stderr).contains(flag),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
         assert!(!bad.exists(), "{args:?}: nothing is written");
     }
     let usage = sortie_run(&bin, &["simulate", plan_s, "--trace-every", "2"]);
     assert_eq!(usage.status.code(), Some(2), "--trace-every needs --trace");
     let nodir = dir.join("no-such-dir").join("t.geojson");
-    let out = sortie_run(&bin, &["simulate", plan_s, "--runs", "1", "--trace", nodir.to_str().unwrap()]);
+    let out = sortie_run(
+        &bin,
+        &[
+            "simulate",
+            plan_s,
+            "--runs",
+            "1",
+            "--trace",
+            nodir.to_str().unwrap(),
+        ],
+    );
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("does not exist"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("does not exist"),
+        "{}",
+        text(&out.stderr)
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 
@@ -426,7 +495,10 @@ fn simulate_trace_of_blobs_uses_their_origin() {
         let p = &tr["properties"];
         assert!(p["file"].as_str().unwrap().ends_with(&format!("v{k}.blob")));
         assert_eq!(p["vehicle_id"], k);
-        assert!(p["min_clearance_m"].is_null(), "no true obstacles for blobs");
+        assert!(
+            p["min_clearance_m"].is_null(),
+            "no true obstacles for blobs"
+        );
         // The hand-built blobs' origin is 0°, 0°: a 50 m square there is within 0.001°.
         for q in tr["geometry"]["coordinates"].as_array().unwrap() {
             assert!(q[0].as_f64().unwrap().abs() < 1e-3 && q[1].as_f64().unwrap().abs() < 1e-3);
@@ -437,17 +509,28 @@ fn simulate_trace_of_blobs_uses_their_origin() {
             .iter()
             .map(|x| x.as_f64().unwrap())
             .collect();
-        assert!(ts.windows(2).all(|w| w[1] > w[0] && w[1] - w[0] <= 0.5 + 1e-9));
+        assert!(
+            ts.windows(2)
+                .all(|w| w[1] > w[0] && w[1] - w[0] <= 0.5 + 1e-9)
+        );
     }
     assert_eq!(v["sortie"]["origin"], serde_json::json!([0.0, 0.0]));
     let more = sortie_run(
         &bin,
         &[
-            "simulate", a.to_str().unwrap(), "--trace", dir.join("x.geojson").to_str().unwrap(),
-            "--trace-runs", "2",
+            "simulate",
+            a.to_str().unwrap(),
+            "--trace",
+            dir.join("x.geojson").to_str().unwrap(),
+            "--trace-runs",
+            "2",
         ],
     );
     assert_eq!(more.status.code(), Some(1));
-    assert!(text(&more.stderr).contains("--trace-runs"), "{}", text(&more.stderr));
+    assert!(
+        text(&more.stderr).contains("--trace-runs"),
+        "{}",
+        text(&more.stderr)
+    );
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -54,7 +54,13 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     trace: Option<PathBuf>,
     /// Sampling interval of the trace, seconds of mission time (rounded to control periods).
-    #[arg(long, value_name = "SECONDS", default_value_t = 1.0, requires = "trace", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 1.0,
+        requires = "trace",
+        allow_negative_numbers = true
+    )]
     trace_every: f64,
     /// Plan-directory mode: trace runs 0..N of the campaign.
     #[arg(long, value_name = "N", default_value_t = 1, requires = "trace")]
@@ -250,7 +256,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 files: &names,
                 obstacles: !world.obstacles().is_empty(),
             };
-            write_trace(path, args.force, std::slice::from_ref(&run), &ctx, args.json)?;
+            write_trace(
+                path,
+                args.force,
+                std::slice::from_ref(&run),
+                &ctx,
+                args.json,
+            )?;
             metrics
         }
     };

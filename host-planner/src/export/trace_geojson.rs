@@ -186,7 +186,11 @@ pub fn trace_geojson(runs: &[TracedRun], ctx: &TraceContext<'_>) -> (String, Tra
         "altitude": "metres above the origin's ground",
     });
     let mut out = String::with_capacity(
-        64 + features.iter().chain(&events).map(|f| f.len() + 2).sum::<usize>(),
+        64 + features
+            .iter()
+            .chain(&events)
+            .map(|f| f.len() + 2)
+            .sum::<usize>(),
     );
     out.push_str("{\"type\":\"FeatureCollection\",\"sortie\":");
     out.push_str(&header.to_string());

@@ -335,10 +335,17 @@ mod tests {
         for (t, r) in traced.iter().zip(&v.campaign.runs) {
             assert_eq!(t.run, r.index);
             assert_eq!(t.trace.seed, r.seed);
-            assert_eq!(sortie_sim::montecarlo::RunSummary::of(t.run, &t.metrics), *r);
+            assert_eq!(
+                sortie_sim::montecarlo::RunSummary::of(t.run, &t.metrics),
+                *r
+            );
             assert_eq!(t.trace.vehicles.len(), 4);
             assert!(t.trace.vehicles.iter().all(|v| v.samples.len() > 10));
         }
-        assert!(trace_runs(&f, &w, v.options, 1, 0.0).unwrap_err().contains("every"));
+        assert!(
+            trace_runs(&f, &w, v.options, 1, 0.0)
+                .unwrap_err()
+                .contains("every")
+        );
     }
 }
