@@ -260,6 +260,17 @@ impl StateGraph {
         }
 
         let turn_cost = pen.turn(objective);
+        // Turns are flown at ground speed: in wind a vehicle that cannot fly slower than vmin
+        // turns at up to vmin + |w| over the ground, so its turn needs the room of that speed.
+        let turn_profile = if wind.is_calm() || profile.hover_capable() {
+            profile.clone()
+        } else {
+            let w = wind.speed;
+            let mut q = profile.clone();
+            q.vmin += w;
+            q.vmax += w;
+            q
+        };
         let mut trans_start = Vec::with_capacity(n_states + 1);
         let mut trans = Vec::new();
         let mut refused_turns = 0;
@@ -279,7 +290,7 @@ impl StateGraph {
                     } else {
                         roadmap.turn_angle(e_in, v, e_out)
                     };
-                    if clearance < required_clearance(profile, alpha) {
+                    if clearance < required_clearance(&turn_profile, alpha) {
                         refused_turns += 1;
                         continue;
                     }

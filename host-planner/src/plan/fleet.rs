@@ -194,10 +194,26 @@ pub fn time_tour<R: Router>(
     // Turns the profile does not slow for (gentle node turns, polyline arcs) are capped by
     // their curvature at half the (timing) acceleration, keeping the rest for tracking.
     schedule::curvature_caps(&mut g, 0.5 * p.amax);
-    // The caps may not go below vmin for a vehicle that cannot fly slower.
+    // The caps may not go below vmin for a vehicle that cannot fly slower. Caps are ground
+    // speeds: in wind, the floor at a vertex is the ground speed at airspeed vmin along both
+    // neighbouring segments (a tailwind turn is flown faster over the ground).
     if !p.hover_capable() {
-        for c in &mut g.caps {
-            *c = c.max(p.vmin);
+        let n = g.points.len();
+        for i in 0..n {
+            let mut floor = p.vmin;
+            for (a, b) in [(i.wrapping_sub(1), i), (i, i + 1)] {
+                if a < n && b < n {
+                    let (pa, pb) = (g.points[a], g.points[b]);
+                    let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+                    let l = dx.hypot(dy);
+                    if l > 0.0
+                        && let Some(v) = setup.wind.ground_speed(p.vmin, [dx / l, dy / l])
+                    {
+                        floor = floor.max(v);
+                    }
+                }
+            }
+            g.caps[i] = g.caps[i].max(floor.min(setup.profile.vmax));
         }
     }
     // Ground speeds from the wind triangle at the timing airspeed, and never above the
