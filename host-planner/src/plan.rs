@@ -37,8 +37,9 @@ pub struct PlanParams {
     /// `solver_iterations`, so the same seed gives the same tours on any machine unless the
     /// cap is hit).
     pub solver_time_s: f64,
-    /// Iterations of the min-max search per run (it also stops after half as many without
-    /// improvement).
+    /// Iterations of the min-max search per run for 2,000 or more stops; smaller problems get
+    /// `2000 / n` times as many (at most 8×), since an iteration's work grows with n. The
+    /// search also stops after half as many without improvement.
     pub solver_iterations: u64,
     /// `--division urd|kvrd`: GA generations of each region's TSP (re-)solve.
     pub region_tsp_generations: u64,
@@ -70,8 +71,8 @@ impl Default for PlanParams {
             launch_interval_s: None,
             launch_slots: 8,
             traffic_buffer_m: 30.0,
-            solver_time_s: 10.0,
-            solver_iterations: 12,
+            solver_time_s: 60.0,
+            solver_iterations: 24,
             region_tsp_generations: 200,
             nea_max_exchanges: 200,
             simplify_tolerance_m: 0.5,

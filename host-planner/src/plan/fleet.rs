@@ -10,6 +10,9 @@
 //! the same again in later launch slots (slot `s` adds `s · n · Δ`, after every other launch).
 //! The launch slots are an extension of the paper's two rules, used only when both fail.
 
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::contingency;
@@ -19,6 +22,7 @@ use crate::schedule::{self, ProfileSample, RoadPath, Schedule, TimingSpec};
 use crate::timing::profile::VehicleProfile;
 use crate::timing::speed_profile::SpeedProfile;
 use crate::timing::wind::Wind;
+use crate::tours;
 
 /// Shortest paths between roadmap nodes and their travel times.
 pub trait Router {
@@ -343,30 +347,51 @@ pub fn contingencies<R: Router + Sync>(
     if m < 2 {
         return Ok(vec![]);
     }
-    let tours_us: Vec<Vec<usize>> = tours
-        .iter()
-        .map(|t| t.iter().map(|&n| n as usize).collect())
+    // One dense matrix over the base and the tours' stops (index 0 = the base), filled once in
+    // parallel, so the re-allocations read costs by index.
+    let mut stops: Vec<NodeId> = std::iter::once(setup.base)
+        .chain(tours.iter().flatten().copied())
         .collect();
-    let cost = |a: usize, b: usize| {
-        if a == b {
-            0.0
-        } else {
-            router.time(a as NodeId, b as NodeId)
-        }
-    };
-    let mut out = Vec::with_capacity(m);
-    for lost in 0..m {
-        let survivors =
-            contingency::reallocate(setup.base as usize, &tours_us, lost, &cost, improve_rounds);
-        let vehicles: Vec<usize> = survivors.iter().map(|(k, _)| *k).collect();
-        let new_tours: Vec<Vec<NodeId>> = survivors
-            .into_iter()
-            .map(|(_, t)| t.into_iter().map(|x| x as NodeId).collect())
-            .collect();
-        let fleet = schedule_fleet(setup, router, &vehicles, &new_tours)?;
-        out.push(ContingencyPlan { lost, fleet });
-    }
-    Ok(out)
+    stops[1..].sort_unstable();
+    stops.dedup();
+    let index: BTreeMap<NodeId, usize> = stops.iter().enumerate().map(|(i, &n)| (n, i)).collect();
+    let k = stops.len();
+    let data: Vec<f64> = (0..k * k)
+        .into_par_iter()
+        .map(|x| {
+            let (a, b) = (x / k, x % k);
+            if a == b {
+                0.0
+            } else {
+                router.time(stops[a], stops[b])
+            }
+        })
+        .collect();
+    let cost = tours::Matrix::from_row_major(
+        k,
+        data.into_iter()
+            .map(|v| if v.is_nan() { f64::INFINITY } else { v })
+            .collect(),
+    )
+    .map_err(|e| FleetError(format!("contingency costs: {e}")))?;
+    let tours_ix: Vec<Vec<usize>> = tours
+        .iter()
+        .map(|t| t.iter().map(|n| index[n]).collect())
+        .collect();
+    // The losses are independent: planned in parallel, collected in vehicle order.
+    (0..m)
+        .into_par_iter()
+        .map(|lost| {
+            let survivors = contingency::reallocate(0, &tours_ix, lost, &cost, improve_rounds);
+            let vehicles: Vec<usize> = survivors.iter().map(|(k, _)| *k).collect();
+            let new_tours: Vec<Vec<NodeId>> = survivors
+                .into_iter()
+                .map(|(_, t)| t.into_iter().map(|x| stops[x]).collect())
+                .collect();
+            let fleet = schedule_fleet(setup, router, &vehicles, &new_tours)?;
+            Ok(ContingencyPlan { lost, fleet })
+        })
+        .collect()
 }
 
 #[cfg(test)]

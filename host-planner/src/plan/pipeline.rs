@@ -613,14 +613,16 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     };
     let tours_idx: Vec<Vec<usize>> = match inputs.division {
         Division::MinMax => {
+            // Iterations are cheap on small problems: the budget grows as 2,000 / n (×1…×8).
+            let iterations = params.solver_iterations * (2000 / n.max(1)).clamp(1, 8) as u64;
             let opts = MinMaxOptions {
                 objective,
                 time_limit: Duration::from_secs_f64(params.solver_time_s),
                 seed: inputs.seed,
                 runs: 2,
                 parallel: true,
-                max_iterations: Some(params.solver_iterations),
-                stall_iterations: Some(params.solver_iterations / 2),
+                max_iterations: Some(iterations),
+                stall_iterations: Some(iterations / 2),
                 progress: inputs.progress,
             };
             let sol = tours::solve_minmax(&matrix, &vec![0; m], &opts)

@@ -18,6 +18,32 @@ impl Costs {
     /// Builds the working costs with `k` neighbours per node.
     pub fn new(m: &Matrix, k: usize) -> Self {
         let n = m.len();
+        let k = k.min(n.saturating_sub(1));
+        Self::build(m, |c| {
+            (0..n)
+                .map(|i| {
+                    let key = |j: usize| c[i * n + j].min(c[j * n + i]);
+                    let cmp = |a: &usize, b: &usize| key(*a).total_cmp(&key(*b)).then(a.cmp(b));
+                    let mut o: Vec<usize> = (0..n).filter(|&j| j != i).collect();
+                    if k < o.len() {
+                        o.select_nth_unstable_by(k, cmp);
+                        o.truncate(k);
+                    }
+                    o.sort_by(cmp);
+                    o
+                })
+                .collect()
+        })
+    }
+
+    /// Builds the working costs with neighbour lists given by the caller (each sorted nearest
+    /// first, without the node itself), e.g. derived from a larger problem's lists.
+    pub fn with_neighbours(m: &Matrix, neigh: Vec<Vec<usize>>) -> Self {
+        Self::build(m, |_| neigh)
+    }
+
+    fn build(m: &Matrix, neigh: impl FnOnce(&[f64]) -> Vec<Vec<usize>>) -> Self {
+        let n = m.len();
         let finite_max = m
             .as_slice()
             .iter()
@@ -31,26 +57,15 @@ impl Costs {
             .map(|&v| if v.is_finite() { v } else { penalty })
             .collect();
         let symmetric = m.is_symmetric();
-        let finite: Vec<f64> = c
-            .iter()
-            .copied()
-            .filter(|&v| v > 0.0 && v < penalty)
-            .collect();
-        let mean = if finite.is_empty() {
-            1.0
-        } else {
-            finite.iter().sum::<f64>() / finite.len() as f64
-        };
-        let k = k.min(n.saturating_sub(1));
-        let neigh = (0..n)
-            .map(|i| {
-                let mut o: Vec<usize> = (0..n).filter(|&j| j != i).collect();
-                let key = |j: usize| c[i * n + j].min(c[j * n + i]);
-                o.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
-                o.truncate(k);
-                o
-            })
-            .collect();
+        let (mut sum, mut count) = (0.0, 0usize);
+        for &v in &c {
+            if v > 0.0 && v < penalty {
+                sum += v;
+                count += 1;
+            }
+        }
+        let mean = if count == 0 { 1.0 } else { sum / count as f64 };
+        let neigh = neigh(&c);
         Self {
             n,
             c,

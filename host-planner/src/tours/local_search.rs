@@ -7,6 +7,7 @@
 
 use std::collections::VecDeque;
 
+use super::Matrix;
 use super::costs::Costs;
 
 /// Reusable local-search state (buffers sized for one problem).
@@ -17,9 +18,17 @@ pub(crate) struct LocalSearch<'a> {
     pos: Vec<usize>,
     fwd: Vec<f64>,
     bwd: Vec<f64>,
+    /// Asymmetric costs: `ef[k] = d(t[k], t[k+1])`, `eb[k] = d(t[k+1], t[k])` (cyclic), so a
+    /// move re-derives the prefix sums from the legs it kept instead of re-reading the matrix.
+    ef: Vec<f64>,
+    eb: Vec<f64>,
+    new_ef: Vec<f64>,
+    new_eb: Vec<f64>,
     queue: VecDeque<usize>,
     queued: Vec<bool>,
     scratch: Vec<usize>,
+    /// Most improving moves per [`LocalSearch::run`] (`None`: `1000 · n`, a guard only).
+    max_moves: Option<usize>,
 }
 
 /// Longest segment Or-opt moves.
@@ -34,10 +43,21 @@ impl<'a> LocalSearch<'a> {
             pos: vec![0; n],
             fwd: vec![0.0; n],
             bwd: vec![0.0; n],
+            ef: vec![0.0; n],
+            eb: vec![0.0; n],
+            new_ef: vec![0.0; n],
+            new_eb: vec![0.0; n],
             queue: VecDeque::with_capacity(n),
             queued: vec![false; n],
             scratch: Vec::with_capacity(n),
+            max_moves: None,
         }
+    }
+
+    /// Caps the improving moves of each run (a deterministic work bound).
+    pub fn with_max_moves(mut self, moves: usize) -> Self {
+        self.max_moves = Some(moves);
+        self
     }
 
     /// Improves `tour` in place to a local optimum; `order` is the initial don't-look queue
@@ -55,15 +75,15 @@ impl<'a> LocalSearch<'a> {
             }
             // Every move lowers the cost by more than `eps`; the cap only guards against
             // rounding pathologies.
-            let mut budget = 1000 * n;
+            let mut budget = self.max_moves.unwrap_or(1000 * n);
             while let Some(a) = self.queue.pop_front() {
+                if budget == 0 {
+                    break;
+                }
                 self.queued[a] = false;
                 if self.two_opt(a) || self.or_opt(a) {
                     self.push(a);
                     budget -= 1;
-                    if budget == 0 {
-                        break;
-                    }
                 }
             }
         }
@@ -79,20 +99,63 @@ impl<'a> LocalSearch<'a> {
         }
     }
 
+    /// Positions, leg costs and prefix sums of the current tour, from the matrix.
     fn reindex(&mut self) {
         let n = self.t.len();
         for (k, &v) in self.t.iter().enumerate() {
             self.pos[v] = k;
         }
         if !self.c.symmetric {
-            let (mut f, mut b) = (0.0, 0.0);
             for k in 0..n {
-                self.fwd[k] = f;
-                self.bwd[k] = b;
-                if k + 1 < n {
-                    f += self.c.d(self.t[k], self.t[k + 1]);
-                    b += self.c.d(self.t[k + 1], self.t[k]);
+                let (u, v) = (self.t[k], self.t[(k + 1) % n]);
+                self.ef[k] = self.c.d(u, v);
+                self.eb[k] = self.c.d(v, u);
+            }
+            self.prefix_sums();
+        }
+    }
+
+    /// Like [`Self::reindex`] after `t` changed while `pos`, `ef` and `eb` still describe the
+    /// previous tour: every leg the move kept (either direction) takes its cost from there, so
+    /// only the few new legs read the matrix. The prefix sums are the same numbers a full
+    /// [`Self::reindex`] computes.
+    fn refresh(&mut self) {
+        let n = self.t.len();
+        if !self.c.symmetric {
+            for k in 0..n {
+                let (u, v) = (self.t[k], self.t[(k + 1) % n]);
+                let (pu, pv) = (self.pos[u], self.pos[v]);
+                if pv == (pu + 1) % n {
+                    self.new_ef[k] = self.ef[pu];
+                    self.new_eb[k] = self.eb[pu];
+                } else if pu == (pv + 1) % n {
+                    self.new_ef[k] = self.eb[pv];
+                    self.new_eb[k] = self.ef[pv];
+                } else {
+                    self.new_ef[k] = self.c.d(u, v);
+                    self.new_eb[k] = self.c.d(v, u);
                 }
+            }
+            std::mem::swap(&mut self.ef, &mut self.new_ef);
+            std::mem::swap(&mut self.eb, &mut self.new_eb);
+        }
+        for (k, &v) in self.t.iter().enumerate() {
+            self.pos[v] = k;
+        }
+        if !self.c.symmetric {
+            self.prefix_sums();
+        }
+    }
+
+    fn prefix_sums(&mut self) {
+        let n = self.t.len();
+        let (mut f, mut b) = (0.0, 0.0);
+        for k in 0..n {
+            self.fwd[k] = f;
+            self.bwd[k] = b;
+            if k + 1 < n {
+                f += self.ef[k];
+                b += self.eb[k];
             }
         }
     }
@@ -149,16 +212,19 @@ impl<'a> LocalSearch<'a> {
         } else {
             (i, j, j - i + 1)
         };
+        let symmetric = self.c.symmetric;
         for _ in 0..len / 2 {
             let (a, b) = (lo % n, hi % n);
             self.t.swap(a, b);
-            self.pos[self.t[a]] = a;
-            self.pos[self.t[b]] = b;
+            if symmetric {
+                self.pos[self.t[a]] = a;
+                self.pos[self.t[b]] = b;
+            }
             lo += 1;
             hi = hi + n - 1;
         }
-        if !self.c.symmetric {
-            self.reindex();
+        if !symmetric {
+            self.refresh();
         }
     }
 
@@ -241,14 +307,43 @@ impl<'a> LocalSearch<'a> {
             }
         }
         std::mem::swap(&mut self.t, &mut self.scratch);
-        self.reindex();
+        self.refresh();
+    }
+}
+
+/// Improves the closed route `depot → route → depot` over `m` with this local search (all
+/// nodes queued, in route order), at most `max_moves` improving moves; `route` is replaced only
+/// by a strictly cheaper one, so it never gets longer.
+pub(crate) fn improve_route(m: &Matrix, depot: usize, route: &mut Vec<usize>, max_moves: usize) {
+    if route.len() < 4 {
+        return;
+    }
+    let nodes: Vec<usize> = std::iter::once(depot)
+        .chain(route.iter().copied())
+        .collect();
+    let c = Costs::new(&m.sub(&nodes), 8);
+    let mut ls = LocalSearch::new(&c).with_max_moves(max_moves);
+    let mut t: Vec<usize> = (0..nodes.len()).collect();
+    let order = t.clone();
+    ls.run(&mut t, &order);
+    let z = t.iter().position(|&v| v == 0).unwrap_or(0);
+    let better: Vec<usize> = t[z + 1..]
+        .iter()
+        .chain(&t[..z])
+        .map(|&i| nodes[i])
+        .collect();
+    let cost = |r: &[usize]| {
+        let inner: f64 = r.windows(2).map(|w| m.get(w[0], w[1])).sum();
+        m.get(depot, r[0]) + inner + m.get(r[r.len() - 1], depot)
+    };
+    if cost(&better) < cost(route) {
+        *route = better;
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tours::Matrix;
 
     #[test]
     fn untangles_a_crossed_square_tour() {

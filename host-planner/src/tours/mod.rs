@@ -7,6 +7,7 @@ mod costs;
 mod crossover;
 mod ga;
 mod local_search;
+pub(crate) use local_search::improve_route;
 mod matrix;
 mod tsp;
 pub mod tsplib;

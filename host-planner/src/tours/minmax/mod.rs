@@ -34,11 +34,22 @@ use super::costs::Costs;
 use super::local_search::LocalSearch;
 use super::{Matrix, Shape, TspOptions, solve_tsp};
 
+mod moves;
 mod search;
+use moves::{Owners, Scratch};
 use search::{MIGRATE_EVERY, Run};
 
-/// Iterations per epoch of the min-max search.
+/// Iterations per epoch of the min-max search (between synchronisations of the searches).
 pub const MINMAX_EPOCH: u64 = 20;
+
+/// Neighbour-list length of the per-route TSP local search.
+const POLISH_NEIGHBOURS: usize = 8;
+
+/// Guard on the inter-route moves of one local search, per target.
+const MAX_MOVES_PER_TARGET: usize = 20;
+
+/// Nearest targets kept per node.
+const NEAR: usize = 40;
 
 /// What the min-max solver minimises.
 #[derive(Debug, Clone, PartialEq)]
@@ -149,6 +160,23 @@ struct Sol {
 
 const REL: f64 = 1e-9;
 
+/// Lexicographic "a improves on b" for accepting local-search moves: the first entry that
+/// differs by more than the tolerance is smaller, and no entry before it is larger at all. The
+/// exact test on the prefix makes accepted moves strictly decreasing, so the search cannot
+/// cycle through moves that are each "equal within tolerance" on the leading entries.
+fn improves(a: &[f64], b: &[f64]) -> bool {
+    for (x, y) in a.iter().zip(b) {
+        let tol = REL * (1.0 + x.abs().max(y.abs()));
+        if *x < y - tol {
+            return true;
+        }
+        if *x > *y {
+            return false;
+        }
+    }
+    false
+}
+
 /// Lexicographic "a is better than b".
 fn better(a: &[f64], b: &[f64]) -> bool {
     for (x, y) in a.iter().zip(b) {
@@ -178,14 +206,6 @@ impl Problem<'_> {
         }
     }
 
-    fn key_with(&self, costs: &[f64], changes: &[(usize, f64)]) -> Vec<f64> {
-        let mut c = costs.to_vec();
-        for &(k, v) in changes {
-            c[k] = v;
-        }
-        self.key(&c)
-    }
-
     fn route_cost(&self, k: usize, r: &[usize]) -> f64 {
         let d = self.depots[k];
         match (r.first(), r.last()) {
@@ -194,27 +214,21 @@ impl Problem<'_> {
         }
     }
 
-    /// Best place to insert `v` into route `k` with its element `skip` removed:
-    /// (position in the reduced route, added cost).
-    fn best_insertion(&self, k: usize, r: &[usize], skip: Option<usize>, v: usize) -> (usize, f64) {
+    /// Best place to insert `v` into route `k`: (position, added cost).
+    fn best_insertion(&self, k: usize, r: &[usize], v: usize) -> (usize, f64) {
         let d = self.depots[k];
         let mut best = (0, f64::INFINITY);
         let mut prev = d;
-        let mut pos = 0;
-        for (i, &x) in r.iter().enumerate() {
-            if Some(i) == skip {
-                continue;
-            }
+        for (pos, &x) in r.iter().enumerate() {
             let delta = self.p.get(prev, v) + self.p.get(v, x) - self.p.get(prev, x);
             if delta < best.1 {
                 best = (pos, delta);
             }
             prev = x;
-            pos += 1;
         }
         let delta = self.p.get(prev, v) + self.p.get(v, d) - self.p.get(prev, d);
         if delta < best.1 {
-            best = (pos, delta);
+            best = (r.len(), delta);
         }
         best
     }
@@ -226,8 +240,18 @@ impl Problem<'_> {
         self.p.get(prev, r[i]) + self.p.get(r[i], next) - self.p.get(prev, next)
     }
 
-    /// Re-optimises one route with the TSP local search.
-    fn polish_route(&self, k: usize, r: &mut Vec<usize>, rng: &mut impl Rng) {
+    /// Re-optimises one route with the TSP local search (2-opt + Or-opt over neighbour lists
+    /// with don't-look bits). `touched`: the targets next to the legs that changed since the
+    /// route was last locally optimal (only they start in the queue); `None` = every node, in a
+    /// random order. The neighbour lists come from the problem's nearest-target lists
+    /// (filtered to the route, the depot merged in), so no O(r² log r) sort per call.
+    fn polish_route(
+        &self,
+        k: usize,
+        r: &mut Vec<usize>,
+        touched: Option<&[usize]>,
+        rng: &mut impl Rng,
+    ) {
         if r.len() < 4 {
             if r.len() == 3 {
                 // Three targets: try the other orientation (asymmetric) and the three orders.
@@ -252,13 +276,55 @@ impl Problem<'_> {
         let nodes: Vec<usize> = std::iter::once(self.depots[k])
             .chain(r.iter().copied())
             .collect();
-        let c = Costs::new(&self.p.sub(&nodes), 8);
+        let sub = self.p.sub(&nodes);
+        let mut local = vec![usize::MAX; self.p.len()];
+        for (i, &v) in nodes.iter().enumerate() {
+            local[v] = i;
+        }
+        let kk = POLISH_NEIGHBOURS.min(nodes.len() - 1);
+        let key = |i: usize, j: usize| sub.get(i, j).min(sub.get(j, i));
+        let neigh: Vec<Vec<usize>> = (0..nodes.len())
+            .map(|i| {
+                let mut o: Vec<usize> = self.near[nodes[i]]
+                    .iter()
+                    .map(|&w| local[w])
+                    .filter(|&j| j != usize::MAX && j != 0 && j != i)
+                    .take(kk)
+                    .collect();
+                if i != 0 {
+                    // The depot is no target, so not in the lists: merge it in.
+                    let at = o.partition_point(|&j| key(i, j) <= key(i, 0));
+                    if at < kk {
+                        o.insert(at, 0);
+                        o.truncate(kk);
+                    }
+                }
+                if o.len() < kk {
+                    // Too few route-mates among the nearest targets: sort them all.
+                    let cmp =
+                        |a: &usize, b: &usize| key(i, *a).total_cmp(&key(i, *b)).then(a.cmp(b));
+                    o = (0..nodes.len()).filter(|&j| j != i).collect();
+                    o.sort_by(cmp);
+                    o.truncate(kk);
+                }
+                o
+            })
+            .collect();
+        let c = Costs::with_neighbours(&sub, neigh);
         let mut ls = LocalSearch::new(&c);
         let mut t: Vec<usize> = (0..nodes.len()).collect();
-        let mut order = t.clone();
-        for i in (1..order.len()).rev() {
-            order.swap(i, rng.random_range(0..=i));
-        }
+        let order: Vec<usize> = match touched {
+            None => {
+                let mut order = t.clone();
+                for i in (1..order.len()).rev() {
+                    order.swap(i, rng.random_range(0..=i));
+                }
+                order
+            }
+            Some(tv) => std::iter::once(0)
+                .chain(tv.iter().map(|&v| local[v]).filter(|&j| j != usize::MAX))
+                .collect(),
+        };
         ls.run(&mut t, &order);
         let z = t.iter().position(|&v| v == 0).unwrap_or(0);
         let rotated: Vec<usize> = t[z + 1..]
@@ -289,160 +355,74 @@ impl Problem<'_> {
         order
     }
 
-    /// Local search to a local optimum of relocate, swap and 2-opt* moves.
-    fn improve(&self, s: &mut Sol, rng: &mut impl Rng) {
+    /// Local search to a local optimum of relocate, swap and 2-opt* moves (`moves.rs`), each
+    /// changed route re-optimised by the TSP local search. `touched`: the targets next to the
+    /// legs changed since `s` was last a local optimum (`None`: `s` is arbitrary).
+    fn improve(&self, s: &mut Sol, rng: &mut impl Rng, touched: Option<&[usize]>) {
         let m = s.routes.len();
-        for k in 0..m {
-            self.polish_route(k, &mut s.routes[k], rng);
-            s.costs[k] = self.route_cost(k, &s.routes[k]);
+        let mut owners = Owners::new(self.p.len(), s);
+        match touched {
+            None => {
+                for k in 0..m {
+                    self.polish_route(k, &mut s.routes[k], None, rng);
+                    s.costs[k] = self.route_cost(k, &s.routes[k]);
+                }
+            }
+            Some(t) => {
+                let mut per: Vec<Vec<usize>> = vec![Vec::new(); m];
+                for &v in t {
+                    if let Some(k) = owners.route_of(v) {
+                        per[k].push(v);
+                    }
+                }
+                for (k, tk) in per.iter().enumerate() {
+                    if !tk.is_empty() {
+                        self.polish_route(k, &mut s.routes[k], Some(tk), rng);
+                        s.costs[k] = self.route_cost(k, &s.routes[k]);
+                    }
+                }
+            }
         }
-        loop {
+        for k in 0..m {
+            owners.update(s, k);
+        }
+        let mut sc = Scratch::default();
+        // A guard only: every move strictly improves the key, so this is never reached.
+        let mut moves_left = MAX_MOVES_PER_TARGET * self.targets.len().max(1);
+        while moves_left > 0 {
+            moves_left -= 1;
             let cur = self.key(&s.costs);
             let mut moved = None;
             'src: for a in self.sources(s) {
                 for mv in [Self::relocate, Self::swap, Self::two_opt_star] {
-                    if let Some(b) = mv(self, s, a, &cur) {
-                        moved = Some((a, b));
+                    if let Some(ap) = mv(self, s, a, &cur, &owners, &mut sc) {
+                        moved = Some((a, ap));
                         break 'src;
                     }
                 }
             }
-            let Some((a, b)) = moved else { break };
-            for k in [a, b] {
-                self.polish_route(k, &mut s.routes[k], rng);
+            let Some((a, ap)) = moved else { break };
+            for k in [a, ap.other] {
+                owners.update(s, k);
+                let tk: Vec<usize> = ap
+                    .touched
+                    .iter()
+                    .copied()
+                    .filter(|&v| owners.route_of(v) == Some(k))
+                    .collect();
+                self.polish_route(k, &mut s.routes[k], Some(&tk), rng);
                 s.costs[k] = self.route_cost(k, &s.routes[k]);
+                owners.update(s, k);
             }
         }
-    }
-
-    fn relocate(&self, s: &mut Sol, a: usize, cur: &[f64]) -> Option<usize> {
-        let mut best: Option<(Vec<f64>, usize, usize, usize)> = None;
-        for i in 0..s.routes[a].len() {
-            let v = s.routes[a][i];
-            let ca = s.costs[a] - self.removal_gain(a, &s.routes[a], i);
-            for b in 0..s.routes.len() {
-                if b == a {
-                    continue;
-                }
-                let (pos, add) = self.best_insertion(b, &s.routes[b], None, v);
-                let key = self.key_with(&s.costs, &[(a, ca), (b, s.costs[b] + add)]);
-                if better(&key, best.as_ref().map_or(cur, |x| &x.0)) {
-                    best = Some((key, i, b, pos));
-                }
-            }
-        }
-        let (_, i, b, pos) = best?;
-        let v = s.routes[a].remove(i);
-        s.routes[b].insert(pos, v);
-        Some(b)
-    }
-
-    fn swap(&self, s: &mut Sol, a: usize, cur: &[f64]) -> Option<usize> {
-        let m = s.routes.len();
-        let mut owner = vec![(usize::MAX, 0); self.p.len()];
-        for (k, r) in s.routes.iter().enumerate() {
-            for (i, &v) in r.iter().enumerate() {
-                owner[v] = (k, i);
-            }
-        }
-        let mut best: Option<(Vec<f64>, usize, usize, usize, usize, usize)> = None;
-        for i in 0..s.routes[a].len() {
-            let v = s.routes[a][i];
-            for &w in self.near[v].iter().take(12) {
-                let (b, j) = owner[w];
-                if b == usize::MAX || b == a || b >= m {
-                    continue;
-                }
-                let (pa, add_a) = self.best_insertion(a, &s.routes[a], Some(i), w);
-                let (pb, add_b) = self.best_insertion(b, &s.routes[b], Some(j), v);
-                let ca = s.costs[a] - self.removal_gain(a, &s.routes[a], i) + add_a;
-                let cb = s.costs[b] - self.removal_gain(b, &s.routes[b], j) + add_b;
-                let key = self.key_with(&s.costs, &[(a, ca), (b, cb)]);
-                if better(&key, best.as_ref().map_or(cur, |x| &x.0)) {
-                    best = Some((key, i, b, j, pa, pb));
-                }
-            }
-        }
-        let (_, i, b, j, pa, pb) = best?;
-        let v = s.routes[a].remove(i);
-        let w = s.routes[b].remove(j);
-        s.routes[a].insert(pa, w);
-        s.routes[b].insert(pb, v);
-        Some(b)
-    }
-
-    fn two_opt_star(&self, s: &mut Sol, a: usize, cur: &[f64]) -> Option<usize> {
-        let p = self.p;
-        let prefix = |k: usize, r: &[usize]| {
-            let mut out = vec![0.0; r.len() + 1];
-            let mut prev = self.depots[k];
-            for (i, &x) in r.iter().enumerate() {
-                out[i + 1] = out[i] + p.get(prev, x);
-                prev = x;
-            }
-            out
-        };
-        let inner_suffix = |r: &[usize]| {
-            let mut out = vec![0.0; r.len() + 1];
-            for i in (0..r.len().saturating_sub(1)).rev() {
-                out[i] = out[i + 1] + p.get(r[i], r[i + 1]);
-            }
-            out
-        };
-        // Cost of `head` (first i of route k, from depot k) followed by `tail` (from j) back to depot k.
-        let joined = |k: usize,
-                      pre: &[f64],
-                      head: &[usize],
-                      i: usize,
-                      tail: &[usize],
-                      suf: &[f64],
-                      j: usize| {
-            let d = self.depots[k];
-            let x = if i == 0 { d } else { head[i - 1] };
-            if j < tail.len() {
-                pre[i] + p.get(x, tail[j]) + suf[j] + p.get(tail[tail.len() - 1], d)
-            } else if i == 0 {
-                0.0
-            } else {
-                pre[i] + p.get(x, d)
-            }
-        };
-        let ra = &s.routes[a];
-        let (pre_a, suf_a) = (prefix(a, ra), inner_suffix(ra));
-        let mut best: Option<(Vec<f64>, usize, usize, usize)> = None;
-        for b in 0..s.routes.len() {
-            if b == a {
-                continue;
-            }
-            let rb = &s.routes[b];
-            let (pre_b, suf_b) = (prefix(b, rb), inner_suffix(rb));
-            for i in 0..=ra.len() {
-                for j in 0..=rb.len() {
-                    if (i == ra.len() && j == rb.len()) || (i == 0 && j == 0) {
-                        continue;
-                    }
-                    let ca = joined(a, &pre_a, ra, i, rb, &suf_b, j);
-                    let cb = joined(b, &pre_b, rb, j, ra, &suf_a, i);
-                    let key = self.key_with(&s.costs, &[(a, ca), (b, cb)]);
-                    if better(&key, best.as_ref().map_or(cur, |x| &x.0)) {
-                        best = Some((key, b, i, j));
-                    }
-                }
-            }
-        }
-        let (_, b, i, j) = best?;
-        let tail_a = s.routes[a].split_off(i);
-        let tail_b = s.routes[b].split_off(j);
-        s.routes[a].extend(tail_b);
-        s.routes[b].extend(tail_a);
-        Some(b)
     }
 
     /// Ruin (a random target and its nearest targets) and recreate (cheapest-max insertion).
-    fn perturb(&self, s: &mut Sol, rng: &mut impl Rng) {
+    /// Returns the targets next to the changed legs.
+    fn perturb(&self, s: &mut Sol, rng: &mut impl Rng) -> Vec<usize> {
         let n_t = self.targets.len();
         if n_t == 0 {
-            return;
+            return Vec::new();
         }
         let q_max = (n_t / 3).clamp(3, 40).min(n_t);
         let q = rng.random_range(2.min(q_max)..=q_max);
@@ -460,8 +440,23 @@ impl Problem<'_> {
             .chain(self.near[seed].iter().copied())
             .take(q)
             .collect();
+        let mut out = vec![false; self.p.len()];
+        removed.iter().for_each(|&v| out[v] = true);
+        // The targets next to each hole (they are joined by a new leg).
+        let mut touched: Vec<usize> = Vec::with_capacity(4 * removed.len());
         for r in &mut s.routes {
-            r.retain(|v| !removed.contains(v));
+            for i in 0..r.len() {
+                if !out[r[i]] {
+                    continue;
+                }
+                if i > 0 && !out[r[i - 1]] {
+                    touched.push(r[i - 1]);
+                }
+                if i + 1 < r.len() && !out[r[i + 1]] {
+                    touched.push(r[i + 1]);
+                }
+            }
+            r.retain(|&v| !out[v]);
         }
         for (k, r) in s.routes.iter().enumerate() {
             s.costs[k] = self.route_cost(k, r);
@@ -479,7 +474,7 @@ impl Problem<'_> {
             let mut fit: Option<(f64, usize, usize)> = None;
             let mut over: Option<(f64, usize, usize)> = None;
             for b in 0..s.routes.len() {
-                let (pos, add) = self.best_insertion(b, &s.routes[b], None, v);
+                let (pos, add) = self.best_insertion(b, &s.routes[b], v);
                 let noisy = add * (1.0 + 0.1 * rng.random::<f64>());
                 if s.costs[b] + add <= cap(s, b) {
                     if fit.is_none_or(|x| noisy < x.0) {
@@ -495,8 +490,10 @@ impl Problem<'_> {
             if let Some((_, b, pos)) = fit.or(over) {
                 s.routes[b].insert(pos, v);
                 s.costs[b] = self.route_cost(b, &s.routes[b]);
+                touched.push(v);
             }
         }
+        touched
     }
 
     /// Min-max split of a giant tour (targets in order) into consecutive routes, vehicle by vehicle.
@@ -545,6 +542,19 @@ impl Problem<'_> {
     }
 }
 
+/// GA budget of the giant tour over `n` nodes: (population, 0 = automatic; generations). Up
+/// to 400 nodes the GA's own population and 40 generations; above, the work of one generation
+/// grows with n (every child is locally optimised), so 12 tours and about 12,000 / n
+/// generations (a multiple of the GA's epoch, at least one epoch): about 4 at 2,300 nodes.
+fn giant_budget(n: usize) -> (usize, u64) {
+    if n <= 400 {
+        (0, 40)
+    } else {
+        let e = super::EPOCH_GENERATIONS;
+        (12, ((12_000 / n as u64) / e * e).clamp(e, 40))
+    }
+}
+
 /// Solves the min-max mTSP over `m`: vehicle `k` starts and ends at `depots[k]`; every other
 /// node is a target visited exactly once.
 pub fn solve_minmax(
@@ -581,15 +591,22 @@ pub fn solve_minmax(
     let mut is_depot = vec![false; n];
     depots.iter().for_each(|&d| is_depot[d] = true);
     let targets: Vec<usize> = (0..n).filter(|&v| !is_depot[v]).collect();
-    let near = (0..n)
-        .map(|v| {
-            let mut o: Vec<usize> = targets.iter().copied().filter(|&t| t != v).collect();
-            let key = |t: usize| p.get(v, t).min(p.get(t, v));
-            o.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
-            o.truncate(40);
-            o
-        })
-        .collect();
+    let nearest = |v: usize| {
+        let mut o: Vec<usize> = targets.iter().copied().filter(|&t| t != v).collect();
+        let key = |t: usize| p.get(v, t).min(p.get(t, v));
+        let cmp = |a: &usize, b: &usize| key(*a).total_cmp(&key(*b)).then(a.cmp(b));
+        if NEAR < o.len() {
+            o.select_nth_unstable_by(NEAR, cmp);
+            o.truncate(NEAR);
+        }
+        o.sort_by(cmp);
+        o
+    };
+    let near: Vec<Vec<usize>> = if opts.parallel {
+        (0..n).into_par_iter().map(nearest).collect()
+    } else {
+        (0..n).map(nearest).collect()
+    };
     let prob = Problem {
         p,
         depots: depots.to_vec(),
@@ -604,13 +621,16 @@ pub fn solve_minmax(
     let mut giant_nodes = vec![depots[0]];
     giant_nodes.extend(&prob.targets);
     let gm = p.sub(&giant_nodes);
+    let (population, generations) = giant_budget(giant_nodes.len());
     let tsp = TspOptions {
         shape: Shape::Closed { depot: 0 },
-        time_limit: opts.time_limit / 10,
+        // A safety net only: the generation cap bounds the work.
+        time_limit: opts.time_limit,
         seed: opts.seed,
         islands: 1,
         parallel: false,
-        max_generations: Some(40),
+        population,
+        max_generations: Some(generations),
         stall_generations: Some(12),
         ..TspOptions::default()
     };
@@ -620,30 +640,34 @@ pub fn solve_minmax(
     let g: Vec<usize> = giant.iter().skip(1).map(|&i| giant_nodes[i]).collect();
     let runs = opts.runs.max(1);
     let minmax = prob.endurance.is_none();
-    let mut states: Vec<Run<'_>> = (0..runs)
-        .map(|r| {
-            let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-            rng.set_stream(r as u64 + 1);
-            let mut s = prob.eval(prob.split(&g));
-            if r % 2 == 1 {
-                let mut rev = g.clone();
-                rev.reverse();
-                s = prob.eval(prob.split(&rev));
-            }
-            prob.improve(&mut s, &mut rng);
-            let mut run = Run {
-                rng,
-                search: prob.clone(),
-                cur: s.clone(),
-                rec: s.clone(),
-                bst: s.clone(),
-                since: 0,
-                giant: g.clone(),
-            };
-            run.adopt(&s, minmax);
-            run
-        })
-        .collect();
+    let start = |r: usize| {
+        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+        rng.set_stream(r as u64 + 1);
+        let mut s = if r % 2 == 1 {
+            let mut rev = g.clone();
+            rev.reverse();
+            prob.eval(prob.split(&rev))
+        } else {
+            prob.eval(prob.split(&g))
+        };
+        prob.improve(&mut s, &mut rng, None);
+        let mut run = Run {
+            rng,
+            search: prob.clone(),
+            cur: s.clone(),
+            rec: s.clone(),
+            bst: s.clone(),
+            since: 0,
+            giant: g.clone(),
+        };
+        run.adopt(&s, minmax);
+        run
+    };
+    let mut states: Vec<Run<'_>> = if opts.parallel {
+        (0..runs).into_par_iter().map(start).collect()
+    } else {
+        (0..runs).map(start).collect()
+    };
     let best_of = |st: &[Run<'_>]| {
         let mut b = &st[0].bst;
         for x in st {
@@ -654,7 +678,7 @@ pub fn solve_minmax(
         b.clone()
     };
     let mut best = best_of(&states);
-    let (mut iters, mut stall, mut epoch) = (0u64, 0u64, 0u64);
+    let (mut iters, mut stall, mut epoch, mut total) = (0u64, 0u64, 0u64, 0u64);
     let mut bar: Option<indicatif::ProgressBar> = None;
     loop {
         let out_of_time = Instant::now() >= deadline;
@@ -663,20 +687,24 @@ pub fn solve_minmax(
         if out_of_time || capped || stalled || prob.targets.is_empty() {
             break;
         }
-        let step = |run: &mut Run<'_>| run.epoch(&prob, minmax);
-        if opts.parallel {
-            states.par_iter_mut().for_each(step);
+        let k = opts
+            .max_iterations
+            .map_or(MINMAX_EPOCH, |c| (c - iters).min(MINMAX_EPOCH));
+        let step = |run: &mut Run<'_>| run.epoch(&prob, minmax, k, deadline);
+        let done: Vec<u64> = if opts.parallel {
+            states.par_iter_mut().map(step).collect()
         } else {
-            states.iter_mut().for_each(step);
-        }
-        iters += MINMAX_EPOCH;
+            states.iter_mut().map(step).collect()
+        };
+        total += done.iter().sum::<u64>();
+        iters += k;
         epoch += 1;
         let b = best_of(&states);
         if better(&prob.key(&b.costs), &prob.key(&best.costs)) {
             best = b;
             stall = 0;
         } else {
-            stall += MINMAX_EPOCH;
+            stall += k;
         }
         if epoch.is_multiple_of(MIGRATE_EVERY) && runs > 1 {
             let worst = (0..runs)
@@ -747,6 +775,6 @@ pub fn solve_minmax(
         costs,
         energies,
         feasible,
-        iterations: iters * runs as u64,
+        iterations: total,
     })
 }

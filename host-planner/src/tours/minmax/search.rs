@@ -3,7 +3,9 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use super::{MINMAX_EPOCH, Problem, Sol, better};
+use std::time::Instant;
+
+use super::{Problem, Sol, better};
 
 /// One independent search.
 #[derive(Debug)]
@@ -55,11 +57,23 @@ impl Run<'_> {
         self.rec = s.clone();
     }
 
-    pub(super) fn epoch(&mut self, prob: &Problem<'_>, minmax: bool) {
-        for _ in 0..MINMAX_EPOCH {
+    /// Runs `iterations` iterations, or fewer if the wall-clock safety `deadline` passes
+    /// (checked after every iteration); returns the iterations run.
+    pub(super) fn epoch(
+        &mut self,
+        prob: &Problem<'_>,
+        minmax: bool,
+        iterations: u64,
+        deadline: Instant,
+    ) -> u64 {
+        for done in 0..iterations {
+            if done > 0 && Instant::now() >= deadline {
+                return done;
+            }
             let mut cand = self.cur.clone();
-            self.search.perturb(&mut cand, &mut self.rng);
-            self.search.improve(&mut cand, &mut self.rng);
+            let touched = self.search.perturb(&mut cand, &mut self.rng);
+            self.search
+                .improve(&mut cand, &mut self.rng, Some(&touched));
             if better(&prob.key(&cand.costs), &prob.key(&self.bst.costs)) {
                 self.bst = cand.clone();
                 self.since = 0;
@@ -94,7 +108,7 @@ impl Run<'_> {
                         g.reverse();
                     }
                     let mut s = self.search.eval(self.search.split(&g));
-                    self.search.improve(&mut s, &mut self.rng);
+                    self.search.improve(&mut s, &mut self.rng, None);
                     self.cur = s.clone();
                     self.rec = s;
                 } else {
@@ -102,5 +116,6 @@ impl Run<'_> {
                 }
             }
         }
+        iterations
     }
 }
