@@ -19,10 +19,16 @@
 //! the longest tour are broken by the second longest, and so on); for the energy objective on
 //! (energy over endurance summed over vehicles, total energy).
 //!
+//! Speed: the inter-route moves are scored from the change alone (O(1) per candidate, `moves.rs`)
+//! over granular neighbourhoods (a target's nearest targets), so a scan is O(n·K); the giant
+//! tour's GA budget shrinks with n ([`giant_budget`]); each changed route is re-optimised from the
+//! targets next to the changed legs only (don't-look bits).
+//!
 //! Determinism: `runs` independent searches with ChaCha8 streams `(seed, run)`, synchronised
-//! every [`MINMAX_EPOCH`] iterations (the clock is only read there; the worst run restarts from
-//! the best solution every fourth epoch), so a run stopped by its iteration cap or stall rule is
-//! identical for identical inputs whatever the thread count.
+//! every [`MINMAX_EPOCH`] iterations (the worst run restarts from the best solution every fourth
+//! epoch), so a run stopped by its iteration cap or stall rule is identical for identical inputs
+//! whatever the thread count. The clock is read after every iteration, as a safety net only: a
+//! run cut by it is the one thing that depends on the machine.
 
 use std::time::{Duration, Instant};
 
@@ -70,7 +76,8 @@ pub enum MinMaxObjective {
 pub struct MinMaxOptions {
     /// The objective.
     pub objective: MinMaxObjective,
-    /// Wall-clock budget, read between epochs.
+    /// Wall-clock cap (checked after every iteration of every search; a safety net when
+    /// `max_iterations` is set, the budget otherwise).
     pub time_limit: Duration,
     /// Seed of every random choice.
     pub seed: u64,

@@ -61,6 +61,8 @@ struct Keyer<'s> {
     limits: Option<&'s [f64]>,
     excess: f64,
     total: f64,
+    /// Sorted-costs key: the routes longest first, so a candidate key is a merge, not a sort.
+    order: Vec<usize>,
 }
 
 impl<'s> Keyer<'s> {
@@ -69,11 +71,17 @@ impl<'s> Keyer<'s> {
         let excess = limits.map_or(0.0, |e| {
             costs.iter().zip(e).map(|(c, e)| (c - e).max(0.0)).sum()
         });
+        let mut order: Vec<usize> = Vec::new();
+        if limits.is_none() {
+            order.extend(0..costs.len());
+            order.sort_by(|&x, &y| costs[y].total_cmp(&costs[x]).then(x.cmp(&y)));
+        }
         Self {
             costs,
             limits,
             excess,
             total: costs.iter().sum(),
+            order,
         }
     }
 
@@ -91,10 +99,21 @@ impl<'s> Keyer<'s> {
                 out.push(total);
             }
             None => {
-                out.extend_from_slice(self.costs);
-                out[a] = ca;
-                out[b] = cb;
-                out.sort_by(|x, y| y.total_cmp(x));
+                // The other routes in order, the two new costs merged in (longest first).
+                let ins = if ca >= cb { [ca, cb] } else { [cb, ca] };
+                let mut next = 0;
+                for &k in &self.order {
+                    if k == a || k == b {
+                        continue;
+                    }
+                    let c = self.costs[k];
+                    while next < 2 && ins[next] > c {
+                        out.push(ins[next]);
+                        next += 1;
+                    }
+                    out.push(c);
+                }
+                out.extend_from_slice(&ins[next..]);
             }
         }
     }
