@@ -194,7 +194,7 @@ impl Problem<'_> {
         )
     }
 
-    /// Candidate gaps of route `k` for target `v`: next to each of its `near` nearest targets
+    /// Candidate gaps of route `k` for target `v`: next to each of its `SWAP_NEAR` nearest targets
     /// that lie in `k` (other than `skip`), at both depot ends and, with `skip`, in its slot.
     fn gaps_near(
         &self,
@@ -203,11 +203,10 @@ impl Problem<'_> {
         len: usize,
         skip: Option<usize>,
         v: usize,
-        near: usize,
         out: &mut Vec<(usize, usize)>,
     ) {
         out.clear();
-        for &w in self.near[v].iter().take(near) {
+        for &w in self.near[v].iter().take(SWAP_NEAR) {
             let (b, j) = owners.get(w);
             if b == k && Some(j) != skip {
                 out.push((k, j));
@@ -293,7 +292,7 @@ impl Problem<'_> {
                 }
                 let rb = &s.routes[b];
                 let mut ins_a = (0, f64::INFINITY);
-                self.gaps_near(owners, a, ra.len(), Some(i), w, SWAP_NEAR, &mut sc.gaps);
+                self.gaps_near(owners, a, ra.len(), Some(i), w, &mut sc.gaps);
                 for &(_, g) in &sc.gaps {
                     let c = self.gap_cost(a, ra, Some(i), g, w);
                     if c.1 < ins_a.1 {
@@ -301,7 +300,7 @@ impl Problem<'_> {
                     }
                 }
                 let mut ins_b = (0, f64::INFINITY);
-                self.gaps_near(owners, b, rb.len(), Some(j), v, SWAP_NEAR, &mut sc.gaps);
+                self.gaps_near(owners, b, rb.len(), Some(j), v, &mut sc.gaps);
                 for &(_, g) in &sc.gaps {
                     let c = self.gap_cost(b, rb, Some(j), g, v);
                     if c.1 < ins_b.1 {
