@@ -372,8 +372,21 @@ pub fn summary(r: &Report, out_dir: &str) -> String {
         let ok = r.contingencies.iter().filter(|c| c.resolved).count();
         let _ = writeln!(
             s,
-            "  contingencies: loss of any one of {} vehicles covered ({ok} conflict-free), worst mission time {worst:.1} s",
-            r.contingencies.len()
+            "  contingencies: the loss of {} of {} vehicles covered ({ok} conflict-free), worst mission time {worst:.1} s",
+            r.contingencies.len(),
+            r.per_vehicle.len()
+        );
+    }
+    let dropped = r
+        .notes
+        .iter()
+        .filter(|n| n.starts_with("contingency for the loss"))
+        .count();
+    if dropped > 0 {
+        let _ = writeln!(
+            s,
+            "  contingencies: {dropped} not stored (a survivor's route would exceed the onboard \
+             waypoint capacity; report.json notes say which)"
         );
     }
     let _ = writeln!(s, "  written to {out_dir}/");
