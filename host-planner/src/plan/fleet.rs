@@ -431,6 +431,40 @@ pub fn contingencies<R: Router + Sync>(
         .collect()
 }
 
+/// Drops every contingency in which some survivor's route has more than `max_waypoints`
+/// waypoints (the onboard capacity), for the whole fleet, with a note naming the loss, the
+/// vehicle and the count. On that loss every survivor then flies on with its own deconflicted
+/// schedule; storing the contingency for only some survivors would mix plans that were never
+/// deconflicted against each other.
+pub fn drop_oversized_contingencies(
+    conts: Vec<ContingencyPlan>,
+    max_waypoints: usize,
+    notes: &mut Vec<String>,
+) -> Vec<ContingencyPlan> {
+    conts
+        .into_iter()
+        .filter(|c| {
+            let too_long = c
+                .fleet
+                .schedules
+                .iter()
+                .find(|s| s.waypoints.len() > max_waypoints);
+            if let Some(s) = too_long {
+                notes.push(format!(
+                    "contingency for the loss of vehicle {} not stored: vehicle {}'s route for it \
+                     has {} waypoints, more than the onboard {max_waypoints} \
+                     (sortie_core::config::MAX_WAYPOINTS); on that loss the others fly on with \
+                     their own plans",
+                    c.lost + 1,
+                    s.vehicle + 1,
+                    s.waypoints.len(),
+                ));
+            }
+            too_long.is_none()
+        })
+        .collect()
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -624,5 +658,44 @@ pub(crate) mod tests {
             assert_eq!(seen.len(), 48, "loss of {}", c.lost);
             assert!(c.fleet.deconfliction.unresolved.is_empty());
         }
+    }
+
+    #[test]
+    fn contingencies_over_the_onboard_capacity_are_dropped_with_a_note() {
+        let (r, base, tours) = quadrant_tours();
+        let p = VehicleProfile::fixed_wing();
+        let s = setup(&r, &p, base);
+        let cs = contingencies(&s, &LengthRouter(&r), &tours, 200).unwrap();
+        let longest = |c: &ContingencyPlan| {
+            c.fleet
+                .schedules
+                .iter()
+                .map(|s| s.waypoints.len())
+                .max()
+                .unwrap()
+        };
+        let mut sizes: Vec<usize> = cs.iter().map(longest).collect();
+        sizes.sort_unstable();
+        // A capacity between the smallest and the largest contingency keeps exactly those that fit.
+        let cap = sizes[0];
+        let fit = cs.iter().filter(|c| longest(c) <= cap).count();
+        let mut notes = Vec::new();
+        let kept = drop_oversized_contingencies(cs.clone(), cap, &mut notes);
+        assert_eq!(kept.len(), fit);
+        assert_eq!(notes.len(), cs.len() - fit);
+        assert!(kept.iter().all(|c| longest(c) <= cap));
+        for n in &notes {
+            assert!(
+                n.contains("not stored") && n.contains(&format!("onboard {cap}")),
+                "{n}"
+            );
+        }
+        // A roomy capacity keeps every one and says nothing.
+        let mut none = Vec::new();
+        assert_eq!(
+            drop_oversized_contingencies(cs, usize::MAX, &mut none).len(),
+            4
+        );
+        assert!(none.is_empty());
     }
 }

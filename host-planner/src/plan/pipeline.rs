@@ -966,29 +966,8 @@ pub fn plan(inputs: &PlanInputs) -> Result<Plan, PlanError> {
     // (said in the notes): on that loss every survivor flies on with its own deconflicted
     // schedule, and the lost vehicle's targets stay unvisited. Storing it for only some
     // survivors would mix plans that were never deconflicted against each other.
-    let mut conts = conts;
-    conts.retain(|c| {
-        let too_long = c
-            .fleet
-            .schedules
-            .iter()
-            .find(|s| s.waypoints.len() > sortie_core::config::MAX_WAYPOINTS);
-        match too_long {
-            Some(s) => {
-                notes.push(format!(
-                    "contingency for the loss of vehicle {} not stored: vehicle {}'s route for it \
-                     has {} waypoints, more than the onboard {} (sortie_core::config::MAX_WAYPOINTS); \
-                     on that loss the others fly on with their own plans",
-                    c.lost + 1,
-                    s.vehicle + 1,
-                    s.waypoints.len(),
-                    sortie_core::config::MAX_WAYPOINTS
-                ));
-                false
-            }
-            None => true,
-        }
-    });
+    let conts =
+        fleet::drop_oversized_contingencies(conts, sortie_core::config::MAX_WAYPOINTS, &mut notes);
     timings.push("contingencies", t);
 
     // Report (before blobs, so a conflict refusal can carry it).
