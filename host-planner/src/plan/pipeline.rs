@@ -289,7 +289,7 @@ fn infeasible_summary(infeasible: &[InfeasibleTarget]) -> String {
             None => by_reason.push((key, 1, t.index)),
         }
     }
-    by_reason.sort_by(|a, b| b.1.cmp(&a.1));
+    by_reason.sort_by_key(|r| std::cmp::Reverse(r.1));
     let parts: Vec<String> = by_reason
         .iter()
         .map(|(k, n, first)| format!("{n} × {k} (first: target {first})"))
