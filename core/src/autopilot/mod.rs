@@ -6,6 +6,11 @@
 
 use crate::events::{Event, EventKind, EventLog};
 use crate::margin::MarginMonitor;
+
+/// How long the margin must stay at `Breach` before the breach failsafe acts, s: longer than a
+/// spike of the position estimate (the simulated GPS error is correlated over ~0.3 s), short
+/// next to the time a real drift takes to cross the corridor's `σ` allowance.
+pub const BREACH_PERSIST_S: f32 = 0.5;
 use crate::mission::{self, DecodeError, LaunchDirection, Mission};
 use crate::reference::{Phase, RefPoint, Reference};
 use crate::replan;
@@ -75,6 +80,9 @@ pub struct Autopilot {
     /// Commanded altitude (slews between layers at [`LAYER_RATE`]); NaN until first used.
     z_cmd: f32,
     breach_handled: bool,
+    /// Mission time since which the margin has been at `Breach` (`None` below it): the breach
+    /// failsafe acts once it has lasted [`BREACH_PERSIST_S`].
+    breach_since: Option<f32>,
     /// Whether the reference altitude is overridden by the fallback layer.
     layer_override: bool,
     link_lost: bool,
@@ -128,6 +136,7 @@ impl Autopilot {
             clear_since: None,
             z_cmd: 0.0,
             breach_handled: false,
+            breach_since: None,
             layer_override: false,
             link_lost: false,
             last_fix: None,
@@ -184,6 +193,7 @@ impl Autopilot {
         self.clear_since = None;
         self.z_cmd = f32::NAN;
         self.breach_handled = false;
+        self.breach_since = None;
         self.layer_override = false;
         self.link_lost = false;
         self.last_fix = None;
@@ -307,7 +317,18 @@ impl Autopilot {
         } else {
             reading.level
         };
-        if alarms.margin == MarginLevel::Breach && !self.breach_handled && self.is_flying_route() {
+        // The breach alarm is raised at once; the failsafe acts only on a breach that lasts
+        // BREACH_PERSIST_S, so a spike of the position estimate (a few GPS samples) does not
+        // end a mission.
+        if alarms.margin == MarginLevel::Breach {
+            self.breach_since.get_or_insert(t);
+        } else {
+            self.breach_since = None;
+        }
+        let persisted = self
+            .breach_since
+            .is_some_and(|t0| t - t0 >= BREACH_PERSIST_S - 1e-4);
+        if persisted && !self.breach_handled && self.is_flying_route() {
             self.breach_handled = true;
             let action = self.mission.failsafe.on_breach;
             self.failsafe(action, t, &pos, FallbackCause::Breach);
