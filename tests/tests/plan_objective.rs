@@ -13,9 +13,7 @@
 mod plan_common;
 
 use plan_common::*;
-use sortie_planner::deconflict;
 use sortie_planner::plan::{self, Objective, Plan, PlanInputs};
-use sortie_planner::schedule::Schedule;
 
 const MAP: &str = "leeds-campus.geojson";
 
@@ -30,29 +28,7 @@ fn leeds(objective: Objective) -> Plan {
 }
 
 fn check_valid(p: &Plan, what: &str) {
-    let mut visits: Vec<u32> = p.schedules.iter().flat_map(|s| s.visits.clone()).collect();
-    assert_eq!(visits.len(), p.report.targets_feasible, "{what}: visits");
-    visits.sort_unstable();
-    visits.dedup();
-    assert_eq!(
-        visits.len(),
-        p.report.targets_feasible,
-        "{what}: a target twice"
-    );
-    assert!(
-        p.report.unresolved_conflicts.is_empty(),
-        "{what}: unresolved"
-    );
-    let tracks: Vec<_> = p.schedules.iter().map(Schedule::track).collect();
-    assert!(
-        deconflict::all_conflicts(&tracks, &[], p.report.separation).is_empty(),
-        "{what}: the final tracks conflict"
-    );
-    for (k, b) in p.blobs.iter().enumerate() {
-        let m = sortie_core::mission::decode(b)
-            .unwrap_or_else(|e| panic!("{what}: blob {k} does not decode: {e:?}"));
-        assert_eq!(m.route.len(), p.schedules[k].waypoints.len(), "{what}");
-    }
+    check_plan_valid(p, what);
     // The report's energies are the schedules' (the flown profiles').
     for (v, s) in p.report.per_vehicle.iter().zip(&p.schedules) {
         assert!(

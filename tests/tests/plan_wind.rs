@@ -10,13 +10,10 @@
 
 mod plan_common;
 
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use plan_common::*;
-use sortie_planner::deconflict;
 use sortie_planner::plan::{self, Plan, PlanError, PlanInputs, fly};
-use sortie_planner::schedule::Schedule;
 use sortie_planner::timing::Wind;
 
 const MAP: &str = "leeds-campus.geojson";
@@ -37,18 +34,9 @@ fn leeds_inputs(vehicles: usize, wind: Option<Wind>, tag: &str) -> PlanInputs {
     i
 }
 
-/// Every feasible target visited exactly once, no unresolved conflict (re-checked on the
-/// timed tracks), every blob decodes and carries its route.
+/// [`check_plan_valid`], and at most the base is left out of the requested targets.
 fn check_valid(p: &Plan, what: &str) {
-    let mut visits: Vec<u32> = p.schedules.iter().flat_map(|s| s.visits.clone()).collect();
-    assert_eq!(visits.len(), p.report.targets_feasible, "{what}: visits");
-    visits.sort_unstable();
-    visits.dedup();
-    assert_eq!(
-        visits.len(),
-        p.report.targets_feasible,
-        "{what}: a target visited twice"
-    );
+    check_plan_valid(p, what);
     assert!(
         p.report.targets_feasible + 1 >= p.report.targets_requested,
         "{what}: {} of {} targets infeasible: {:?}",
@@ -56,20 +44,6 @@ fn check_valid(p: &Plan, what: &str) {
         p.report.targets_requested,
         p.report.infeasible_targets
     );
-    assert!(
-        p.report.unresolved_conflicts.is_empty(),
-        "{what}: unresolved conflicts"
-    );
-    let tracks: Vec<_> = p.schedules.iter().map(Schedule::track).collect();
-    assert!(
-        deconflict::all_conflicts(&tracks, &[], p.report.separation).is_empty(),
-        "{what}: the final tracks conflict"
-    );
-    for (k, b) in p.blobs.iter().enumerate() {
-        let m = sortie_core::mission::decode(b)
-            .unwrap_or_else(|e| panic!("{what}: blob {k} does not decode: {e:?}"));
-        assert_eq!(m.route.len(), p.schedules[k].waypoints.len(), "{what}");
-    }
 }
 
 fn fly_options(p: &Plan, wind: &Wind, runs: u64) -> fly::FlyOptions {
@@ -245,29 +219,6 @@ fn a_config_wind_is_used_and_a_bad_one_named() {
         Err(e) => panic!("expected an input error, got {e}"),
         Ok(_) => panic!("a bad [plan] wind was accepted"),
     }
-}
-
-/// The `sortie` binary next to this test's target directory, built if needed.
-fn sortie() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/<profile>/deps/<test>");
-    let mut build = Command::new(env!("CARGO"));
-    build.args([
-        "build",
-        "--quiet",
-        "-p",
-        "sortie-planner",
-        "--bin",
-        "sortie",
-    ]);
-    if dir.file_name().is_some_and(|n| n == "release") {
-        build.arg("--release");
-    }
-    assert!(build.status().expect("run cargo build").success());
-    dir.join(format!("sortie{}", std::env::consts::EXE_SUFFIX))
 }
 
 fn run(args: &[&str]) -> Output {

@@ -3,36 +3,14 @@
 
 mod plan_common;
 
+use plan_common::sortie;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use sortie_core::mission::VehicleProfile;
 use sortie_sim::fleet::encode_blob;
 use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
-
-/// The `sortie` binary next to this test's target directory, built if needed (a no-op when fresh).
-fn sortie() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/<profile>/deps/<test>");
-    let mut build = Command::new(env!("CARGO"));
-    build.args([
-        "build",
-        "--quiet",
-        "-p",
-        "sortie-planner",
-        "--bin",
-        "sortie",
-    ]);
-    if dir.file_name().is_some_and(|n| n == "release") {
-        build.arg("--release");
-    }
-    let status = build.status().expect("run cargo build");
-    assert!(status.success(), "building the sortie binary failed");
-    dir.join(format!("sortie{}", std::env::consts::EXE_SUFFIX))
-}
 
 /// A fresh directory with two square blobs (vehicle 1 at 40 m, 5 s later) and a corrupted copy.
 fn blobs(tag: &str) -> (PathBuf, [PathBuf; 3]) {

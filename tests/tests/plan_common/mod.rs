@@ -1,9 +1,64 @@
 //! Shared helpers of the `plan_*` end-to-end tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
 
+use sortie_planner::deconflict;
 use sortie_planner::plan::{self, Plan, PlanInputs};
+use sortie_planner::schedule::Schedule;
+
+/// The `sortie` binary next to this test's target directory, built if needed (a no-op when fresh).
+pub fn sortie() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>/deps/<test>");
+    let mut build = Command::new(env!("CARGO"));
+    build.args([
+        "build",
+        "--quiet",
+        "-p",
+        "sortie-planner",
+        "--bin",
+        "sortie",
+    ]);
+    if dir.file_name().is_some_and(|n| n == "release") {
+        build.arg("--release");
+    }
+    let status = build.status().expect("run cargo build");
+    assert!(status.success(), "building the sortie binary failed");
+    dir.join(format!("sortie{}", std::env::consts::EXE_SUFFIX))
+}
+
+/// Every feasible target visited exactly once, no unresolved conflict (re-checked on the timed
+/// tracks), every blob decodes and carries its route.
+pub fn check_plan_valid(p: &Plan, what: &str) {
+    let mut visits: Vec<u32> = p.schedules.iter().flat_map(|s| s.visits.clone()).collect();
+    assert_eq!(visits.len(), p.report.targets_feasible, "{what}: visits");
+    visits.sort_unstable();
+    visits.dedup();
+    assert_eq!(
+        visits.len(),
+        p.report.targets_feasible,
+        "{what}: a target visited twice"
+    );
+    assert!(
+        p.report.unresolved_conflicts.is_empty(),
+        "{what}: unresolved conflicts"
+    );
+    let tracks: Vec<_> = p.schedules.iter().map(Schedule::track).collect();
+    assert!(
+        deconflict::all_conflicts(&tracks, &[], p.report.separation).is_empty(),
+        "{what}: the final tracks conflict"
+    );
+    for (k, b) in p.blobs.iter().enumerate() {
+        let m = sortie_core::mission::decode(b)
+            .unwrap_or_else(|e| panic!("{what}: blob {k} does not decode: {e:?}"));
+        assert_eq!(m.route.len(), p.schedules[k].waypoints.len(), "{what}");
+    }
+}
 
 /// A temporary directory unique to this process and `tag`.
 pub fn temp_dir(tag: &str) -> PathBuf {
