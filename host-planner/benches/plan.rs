@@ -45,7 +45,7 @@ fn main() {
     let mut header = false;
     for &(map, m) in cases {
         let mut inputs = PlanInputs::new(data(map), m);
-        inputs.profile = profile.clone();
+        inputs.profile = profile.parse().unwrap_or(plan::ProfileSpec::Multirotor);
         if map.starts_with("prague") || map.starts_with("kirchberg") {
             inputs.config = Some(cfg_small.clone());
         }

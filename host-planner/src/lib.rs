@@ -7,6 +7,7 @@
 pub mod budget;
 pub mod config;
 pub mod contingency;
+pub mod coords;
 pub mod deconflict;
 pub mod export;
 pub mod map;
@@ -18,3 +19,15 @@ pub mod schedule;
 pub mod timing;
 pub mod tours;
 pub mod traffic;
+
+/// An error and its sources on one line, `outer: inner: innermost`, as the command prints it.
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut next = e.source();
+    while let Some(s) = next {
+        out.push_str(": ");
+        out.push_str(&s.to_string());
+        next = s.source();
+    }
+    out
+}

@@ -5,15 +5,23 @@
 //! Determinism: the same inputs and seed give byte-identical blobs and `report.json`. Wall-clock
 //! stage times are kept out of the report, in `timings.json`.
 
+mod error;
 pub mod fleet;
 pub mod fly;
+mod inputs;
 pub mod output;
 mod pipeline;
 pub mod report;
+mod request;
+pub mod stages;
 #[cfg(test)]
 mod wind_tests;
 
-pub use pipeline::{Division, Objective, Plan, PlanError, PlanInputs, plan};
+pub use error::PlanError;
+pub use inputs::{InputError, Inputs};
+pub use pipeline::{Plan, compute, plan};
+pub use request::{Division, Objective, PlanInputs, ProfileSpec, UnknownName};
+pub use stages::{NoProgress, Progress, Stage};
 
 use serde::{Deserialize, Serialize};
 
@@ -94,16 +102,47 @@ impl Default for PlanParams {
     }
 }
 
+/// A `[plan]` value (or the TOML around it) that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsError {
+    /// Not valid TOML, or a section other than `[plan]` is wrong.
+    #[error("not a valid configuration")]
+    Toml(#[source] Box<toml::de::Error>),
+    /// `[plan]` has an unknown field or a value of the wrong type.
+    #[error("[plan]")]
+    Section(#[source] Box<toml::de::Error>),
+    /// A value out of its range.
+    #[error("[plan] {field} = {value}: {why}")]
+    Range {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The range it must be in.
+        why: &'static str,
+    },
+    /// The configuration without `[plan]` could not be written back for the other stages.
+    #[error("cannot re-serialize the configuration")]
+    Rewrite(#[source] toml::ser::Error),
+    /// The `[plan] wind` table.
+    #[error("[plan] wind: {0}")]
+    Wind(String),
+}
+
 impl PlanParams {
     /// Checks every value, naming the field.
-    pub fn validate(&self) -> Result<(), String> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+    pub fn validate(&self) -> Result<(), ParamsError> {
+        let range = |field: &'static str, value: f64, ok: bool, why: &'static str| {
+            if ok {
                 Ok(())
             } else {
-                Err(format!("[plan] {name} = {v}: must be a positive number"))
+                Err(ParamsError::Range { field, value, why })
             }
         };
+        let pos = |field: &'static str, v: f64| {
+            range(field, v, v.is_finite() && v > 0.0, "must be a positive number")
+        };
+        let non_neg = |field: &'static str, v: f64| range(field, v, v.is_finite() && v >= 0.0, "must be ≥ 0");
         if let Some(v) = self.separation_m {
             pos("separation_m", v)?;
         }
@@ -111,27 +150,21 @@ impl PlanParams {
         if let Some(v) = self.launch_interval_s {
             pos("launch_interval_s", v)?;
         }
-        if !(self.traffic_buffer_m.is_finite() && self.traffic_buffer_m >= 0.0) {
-            return Err("[plan] traffic_buffer_m: must be ≥ 0".into());
-        }
+        non_neg("traffic_buffer_m", self.traffic_buffer_m)?;
         pos("solver_time_s", self.solver_time_s)?;
-        if !(self.simplify_tolerance_m.is_finite() && self.simplify_tolerance_m >= 0.0) {
-            return Err("[plan] simplify_tolerance_m: must be ≥ 0".into());
-        }
+        non_neg("simplify_tolerance_m", self.simplify_tolerance_m)?;
         for (name, v) in [
             ("speed_margin", self.speed_margin),
             ("accel_margin", self.accel_margin),
         ] {
-            if !(0.0..0.9).contains(&v) {
-                return Err(format!("[plan] {name} = {v}: must be in [0, 0.9)"));
-            }
+            range(name, v, (0.0..0.9).contains(&v), "must be in [0, 0.9)")?;
         }
         if let Some(v) = self.onboard_separation_m {
             pos("onboard_separation_m", v)?;
         }
         pos("onboard_horizon_s", self.onboard_horizon_s)?;
         if let Some(w) = &self.wind {
-            w.validate().map_err(|e| format!("[plan] wind: {e}"))?;
+            w.validate().map_err(ParamsError::Wind)?;
         }
         Ok(())
     }
@@ -139,16 +172,17 @@ impl PlanParams {
 
 /// Splits the `[plan]` table out of a TOML configuration so the rest can be read by the
 /// stages' own `Config` (which refuses unknown sections).
-pub fn split_plan_section(text: &str) -> Result<(String, PlanParams), String> {
-    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+pub fn split_plan_section(text: &str) -> Result<(String, PlanParams), ParamsError> {
+    let toml_err = |e| ParamsError::Toml(Box::new(e));
+    let mut table: toml::Table = toml::from_str(text).map_err(toml_err)?;
     let params = match table.remove("plan") {
         None => PlanParams::default(),
         Some(v) => v
             .try_into()
-            .map_err(|e: toml::de::Error| format!("[plan]: {e}"))?,
+            .map_err(|e: toml::de::Error| ParamsError::Section(Box::new(e)))?,
     };
     params.validate()?;
-    let rest = toml::to_string(&table).map_err(|e| e.to_string())?;
+    let rest = toml::to_string(&table).map_err(ParamsError::Rewrite)?;
     Ok((rest, params))
 }
 
@@ -163,9 +197,10 @@ mod tests {
                 .unwrap();
         assert_eq!(p.vertical_separation_m, 8.0);
         assert!(rest.contains("n_ph") && !rest.contains("plan"));
-        let e = split_plan_section("[plan]\nvertical_separation = 8.0\n").unwrap_err();
+        let chain = |e: ParamsError| crate::error_chain(&e);
+        let e = chain(split_plan_section("[plan]\nvertical_separation = 8.0\n").unwrap_err());
         assert!(e.contains("vertical_separation"), "{e}");
-        let e = split_plan_section("[plan]\nsolver_time_s = -1.0\n").unwrap_err();
+        let e = chain(split_plan_section("[plan]\nsolver_time_s = -1.0\n").unwrap_err());
         assert!(e.contains("solver_time_s"), "{e}");
         let (_, p) =
             split_plan_section("[plan]\nwind = { speed = 4.0, from_deg = 270.0 }\n").unwrap();
@@ -176,10 +211,13 @@ mod tests {
                 from_deg: 270.0
             })
         );
-        let e =
-            split_plan_section("[plan]\nwind = { speed = -4.0, from_deg = 270.0 }\n").unwrap_err();
+        let e = chain(
+            split_plan_section("[plan]\nwind = { speed = -4.0, from_deg = 270.0 }\n").unwrap_err(),
+        );
         assert!(e.contains("[plan] wind") && e.contains("≥ 0"), "{e}");
-        let e = split_plan_section("[plan]\nwind = { speed = 4.0, from = 270.0 }\n").unwrap_err();
+        let e = chain(
+            split_plan_section("[plan]\nwind = { speed = 4.0, from = 270.0 }\n").unwrap_err(),
+        );
         assert!(e.contains("from"), "{e}");
     }
 }

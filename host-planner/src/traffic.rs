@@ -48,20 +48,59 @@ pub struct Traffic {
     pub samples: Vec<GeoSample>,
 }
 
-/// A traffic file that cannot be used: the message names the file and the feature or line.
+/// Traffic that cannot be used: the message names the file and the feature or line, or the
+/// aircraft.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("traffic file {file}: {msg}")]
-pub struct TrafficError {
-    /// The file.
-    pub file: String,
-    /// What is wrong and where.
-    pub msg: String,
+pub enum TrafficError {
+    /// The file cannot be read or parsed.
+    #[error("traffic file {file}: {msg}")]
+    File {
+        /// The file (empty when parsing text that came from no file).
+        file: String,
+        /// What is wrong and where.
+        msg: String,
+    },
+    /// An aircraft's track cannot be placed in the local frame.
+    #[error("traffic `{id}`: {why}")]
+    Track {
+        /// The aircraft.
+        id: String,
+        /// What is wrong with its track.
+        why: String,
+    },
+}
+
+impl From<String> for TrafficError {
+    fn from(msg: String) -> Self {
+        TrafficError::File {
+            file: String::new(),
+            msg,
+        }
+    }
+}
+
+impl From<&str> for TrafficError {
+    fn from(msg: &str) -> Self {
+        msg.to_string().into()
+    }
+}
+
+impl TrafficError {
+    fn in_file(self, name: &str) -> Self {
+        match self {
+            TrafficError::File { msg, .. } => TrafficError::File {
+                file: name.to_string(),
+                msg,
+            },
+            other => other,
+        }
+    }
 }
 
 /// Reads a traffic file; the format is chosen by extension (`.csv` → CSV, else GeoJSON).
 pub fn load(path: &Path) -> Result<Vec<Traffic>, TrafficError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| TrafficError {
+    let text = std::fs::read_to_string(path).map_err(|e| TrafficError::File {
         file: file.clone(),
         msg: format!("cannot read: {e}"),
     })?;
@@ -74,11 +113,11 @@ pub fn load(path: &Path) -> Result<Vec<Traffic>, TrafficError> {
     } else {
         parse_geojson(&text)
     };
-    parsed.map_err(|msg| TrafficError { file, msg })
+    parsed.map_err(|e| e.in_file(&file))
 }
 
 /// Parses the CSV form.
-pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
+pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, TrafficError> {
     let mut lines = text
         .lines()
         .enumerate()
@@ -97,7 +136,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
     else {
         return Err(format!(
             "line {hline}: header must name the columns id,t,lon,lat,alt (found `{header}`)"
-        ));
+        ).into());
     };
     let cbuf = col("buffer_m");
     let mut by_id: BTreeMap<String, Traffic> = BTreeMap::new();
@@ -105,7 +144,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
     let mut order: Vec<String> = Vec::new();
     for (ln, line) in lines {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        let get = |c: usize, name: &str| -> Result<f64, String> {
+        let get = |c: usize, name: &str| -> Result<f64, TrafficError> {
             let s = f
                 .get(c)
                 .ok_or_else(|| format!("line {ln}: missing column `{name}`"))?;
@@ -115,7 +154,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(format!("line {ln}: `{name}` is not finite"))
+                Err(format!("line {ln}: `{name}` is not finite").into())
             }
         };
         let id = f
@@ -129,13 +168,15 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
             lat: get(clat, "lat")?,
             alt: get(calt, "alt")?,
         };
-        check_lon_lat(s.lon, s.lat).map_err(|m| format!("line {ln}: {m}"))?;
+        if let Some(m) = lon_lat_problem(s.lon, s.lat) {
+            return Err(format!("line {ln}: {m}").into());
+        }
         let buffer = match cbuf {
             Some(c) if f.get(c).is_some_and(|s| !s.is_empty()) => Some(get(c, "buffer_m")?),
             _ => None,
         };
         if buffer.is_some_and(|b| b < 0.0) {
-            return Err(format!("line {ln}: `buffer_m` is negative"));
+            return Err(format!("line {ln}: `buffer_m` is negative").into());
         }
         let entry = by_id.entry(id.clone()).or_insert_with(|| {
             order.push(id.clone());
@@ -151,7 +192,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
             return Err(format!(
                 "line {ln}: time {} s of `{id}` does not increase (previous {} s)",
                 s.t, last.t
-            ));
+            ).into());
         }
         if buffer.is_some() {
             entry.buffer_m = buffer;
@@ -164,7 +205,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
             if t.samples.len() < 2 {
                 return Err(format!(
                     "`{id}` has a single sample; a trajectory needs two"
-                ));
+                ).into());
             }
             out.push(t);
         }
@@ -176,7 +217,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, String> {
 }
 
 /// Parses the GeoJSON form.
-pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
+pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, TrafficError> {
     let v: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON: {e}"))?;
     let features: Vec<&Value> = match v.get("type").and_then(Value::as_str) {
         Some("FeatureCollection") => v
@@ -189,7 +230,7 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
         other => {
             return Err(format!(
                 "expected a GeoJSON FeatureCollection or Feature, found type {other:?}"
-            ));
+            ).into());
         }
     };
     let mut out = Vec::new();
@@ -212,14 +253,14 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
             return Err(format!(
                 "{here}: geometry must be a LineString, found {:?}",
                 geom.get("type").and_then(Value::as_str)
-            ));
+            ).into());
         }
         let coords = geom
             .get("coordinates")
             .and_then(Value::as_array)
             .ok_or_else(|| format!("{here}: LineString without coordinates"))?;
         if coords.len() < 2 {
-            return Err(format!("{here}: a trajectory needs at least two vertices"));
+            return Err(format!("{here}: a trajectory needs at least two vertices").into());
         }
         let times: Option<Vec<f64>> = match props.and_then(|p| p.get("times")) {
             None => None,
@@ -233,7 +274,7 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
                     })
                     .collect::<Result<_, _>>()?,
             ),
-            Some(_) => return Err(format!("{here}: properties.times must be an array")),
+            Some(_) => return Err(format!("{here}: properties.times must be an array").into()),
         };
         if let Some(ts) = &times
             && ts.len() != coords.len()
@@ -242,7 +283,7 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
                 "{here}: properties.times has {} entries for {} vertices",
                 ts.len(),
                 coords.len()
-            ));
+            ).into());
         }
         let buffer_m = match props.and_then(|p| p.get("buffer_m")) {
             None | Some(Value::Null) => None,
@@ -264,7 +305,7 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
             if nums.len() < 3 {
                 return Err(format!(
                     "{here}: vertex {j} needs [lon, lat, alt] (altitude in metres)"
-                ));
+                ).into());
             }
             let t = match (&times, nums.get(3)) {
                 (Some(ts), _) => ts[j],
@@ -272,16 +313,18 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
                 (None, None) => {
                     return Err(format!(
                         "{here}: vertex {j} has no time: give properties.times or a fourth coordinate"
-                    ));
+                    ).into());
                 }
             };
-            check_lon_lat(nums[0], nums[1]).map_err(|m| format!("{here}: vertex {j}: {m}"))?;
+            if let Some(m) = lon_lat_problem(nums[0], nums[1]) {
+                return Err(format!("{here}: vertex {j}: {m}").into());
+            }
             if let Some(prev) = samples.last().map(|s: &GeoSample| s.t)
                 && t <= prev
             {
                 return Err(format!(
                     "{here}: vertex {j}: time {t} s does not increase (previous {prev} s)"
-                ));
+                ).into());
             }
             samples.push(GeoSample {
                 t,
@@ -302,11 +345,10 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, String> {
     Ok(out)
 }
 
-fn check_lon_lat(lon: f64, lat: f64) -> Result<(), String> {
-    if !(-180.0..=180.0).contains(&lon) || !(-90.0..=90.0).contains(&lat) {
-        return Err(format!("lon/lat ({lon}, {lat}) out of range"));
-    }
-    Ok(())
+/// Why (lon, lat) is not a WGS84 position, if it is not.
+fn lon_lat_problem(lon: f64, lat: f64) -> Option<String> {
+    (!(-180.0..=180.0).contains(&lon) || !(-90.0..=90.0).contains(&lat))
+        .then(|| format!("lon/lat ({lon}, {lat}) out of range"))
 }
 
 /// Converts traffic to fixed tracks in the local frame. `to_local(lon, lat)` gives ENU metres;
@@ -318,7 +360,7 @@ pub fn to_fixed_tracks<F>(
     default_buffer_m: f64,
     own_error_m: f64,
     vertical_m: f64,
-) -> Result<Vec<FixedTrack>, String>
+) -> Result<Vec<FixedTrack>, TrafficError>
 where
     F: FnMut(f64, f64) -> [f64; 2],
 {
@@ -338,7 +380,10 @@ where
                 .collect();
             Ok(FixedTrack {
                 name: format!("traffic `{}`", tr.id),
-                track: Track::new(points).map_err(|e| format!("traffic `{}`: {e}", tr.id))?,
+                track: Track::new(points).map_err(|e| TrafficError::Track {
+                    id: tr.id.clone(),
+                    why: e.to_string(),
+                })?,
                 separation: Separation {
                     horizontal_m: tr.buffer_m.unwrap_or(default_buffer_m) + own_error_m,
                     vertical_m,

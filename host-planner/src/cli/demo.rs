@@ -71,8 +71,7 @@ pub fn run(_args: Args) -> anyhow::Result<()> {
     println!("  map: {ATTRIBUTION}");
 
     let mut inputs = PlanInputs::new(dir.join(MAP_NAME), 4);
-    inputs.progress = false;
-    inputs.profile = "multirotor".into();
+    inputs.profile = plan::ProfileSpec::Multirotor;
     inputs.config = Some(dir.join("demo.toml"));
     let p = plan::plan(&inputs).context("planning the demo mission")?;
     let summary = plan::report::summary(&p.report, "sortie-demo");

@@ -8,7 +8,19 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use sortie_planner::plan::{self, Division, Objective, PlanError, PlanInputs, output};
+use sortie_planner::coords::LonLat;
+use sortie_planner::plan::{
+    self, Division, Inputs, Objective, PlanError, PlanInputs, ProfileSpec, Progress, Stage, output,
+};
+
+/// Progress of `sortie plan` as lines on stderr.
+struct StderrProgress;
+
+impl Progress for StderrProgress {
+    fn stage(&self, _: Stage, detail: &str) {
+        eprintln!("[sortie plan] {detail}");
+    }
+}
 
 /// Arguments of `sortie plan`.
 #[derive(Debug, clap::Args)]
@@ -27,13 +39,13 @@ pub struct Args {
     pub objective: Objective,
     /// Vehicle profile: `fixed-wing`, `multirotor` or a TOML file.
     #[arg(long, default_value = "fixed-wing")]
-    pub profile: String,
+    pub profile: ProfileSpec,
     /// TOML configuration (sections [budget], [roadmap], [plan]).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Base as LON,LAT (default: the roadmap node nearest the mission area's centre).
     #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
-    pub base: Option<[f64; 2]>,
+    pub base: Option<LonLat>,
     /// Targets: GeoJSON points or `lon,lat` lines (default: every roadmap node).
     #[arg(long)]
     pub targets: Option<PathBuf>,
@@ -57,7 +69,7 @@ pub struct Args {
 }
 
 /// Parses `LON,LAT`.
-pub fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
+pub fn parse_lonlat(s: &str) -> Result<LonLat, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     match parts.as_slice() {
         [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
@@ -67,7 +79,7 @@ pub fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
                     && lon.abs() <= 180.0
                     && lat.abs() <= 90.0 =>
             {
-                Ok([lon, lat])
+                Ok(LonLat::new(lon, lat))
             }
             _ => Err(format!("`{s}` is not LON,LAT in degrees")),
         },
@@ -79,7 +91,7 @@ pub fn parse_lonlat(s: &str) -> Result<[f64; 2], String> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     // Refuse a foreign output directory before doing any work.
     output::check_dir(&args.out, &output::is_plan_file)?;
-    let inputs = PlanInputs {
+    let request = PlanInputs {
         map: args.map.clone(),
         vehicles: args.vehicles,
         division: args.division,
@@ -92,9 +104,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         wind: args.wind,
         seed: args.seed,
         allow_conflicts: args.allow_conflicts,
-        progress: true,
     };
-    let p = match plan::plan(&inputs) {
+    eprintln!("[sortie plan] reading {}", args.map.display());
+    let inputs = Inputs::load(&request)
+        .with_context(|| format!("planning over {}", args.map.display()))?;
+    let p = match plan::compute(&inputs, &StderrProgress) {
         Ok(p) => p,
         Err(PlanError::Conflicts {
             count,

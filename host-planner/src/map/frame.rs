@@ -69,6 +69,17 @@ impl Frame {
         [e, n]
     }
 
+    /// [`Frame::to_enu`] on typed points.
+    pub fn enu(&self, p: crate::coords::LonLat) -> crate::coords::Enu {
+        self.to_enu(p.lon, p.lat).into()
+    }
+
+    /// [`Frame::to_lonlat`] on typed points.
+    pub fn lonlat(&self, p: crate::coords::Enu) -> crate::coords::LonLat {
+        let (lon, lat) = self.to_lonlat(p.into());
+        crate::coords::LonLat::new(lon, lat)
+    }
+
     /// The surface point (longitude, latitude in degrees) whose east/north are `enu`.
     pub fn to_lonlat(&self, enu: [f64; 2]) -> (f64, f64) {
         let sp = self.trig[2];

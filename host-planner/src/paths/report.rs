@@ -158,16 +158,7 @@ pub fn run(
         TargetSource::AllNodes => (targets::all_nodes(roadmap), None, None),
         TargetSource::File { path, max_snap_m } => {
             let name = path.display().to_string();
-            let text = std::fs::read_to_string(path).map_err(|error| TimesError::Io {
-                path: name.clone(),
-                error,
-            })?;
-            let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-            let points = if matches!(ext, "geojson" | "json") {
-                targets::parse_geojson(&text, &name)?
-            } else {
-                targets::parse_lonlat_list(&text, &name)?
-            };
+            let points = targets::read(path)?;
             let (split, set) = targets::snap_to_edges(
                 &points,
                 |lon, lat| frame.to_enu(lon, lat),

@@ -20,7 +20,7 @@ use crate::deconflict::{self, Deconfliction, FixedTrack, FlightOption, Separatio
 use crate::roadmap::{EdgeId, NodeId, Roadmap};
 use crate::schedule::{self, ProfileSample, RoadPath, Schedule, TimingSpec};
 use crate::timing::profile::VehicleProfile;
-use crate::timing::speed_profile::SpeedProfile;
+use crate::timing::speed_profile::{SpeedProfile, SpeedProfileError};
 use crate::timing::wind::Wind;
 use crate::tours;
 
@@ -89,10 +89,59 @@ pub fn uturn_loops(p: &VehicleProfile) -> schedule::UTurnLoops {
     }
 }
 
-/// A failure of the fleet stage.
+/// A failure of the fleet stage, naming the vehicle (1-based) where there is one.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub struct FleetError(pub String);
+pub enum FleetError {
+    /// No leg between two stops continues from the edge the vehicle arrived along.
+    #[error(
+        "vehicle {vehicle}: no path from node {from} to node {to} that continues from the edge it arrived along"
+    )]
+    NoLeg {
+        /// Vehicle.
+        vehicle: usize,
+        /// From this node.
+        from: NodeId,
+        /// To this node.
+        to: NodeId,
+    },
+    /// Two legs do not join.
+    #[error("vehicle {vehicle}: {why}")]
+    Join {
+        /// Vehicle.
+        vehicle: usize,
+        /// Where they do not.
+        why: String,
+    },
+    /// Every target of the tour is the base.
+    #[error("vehicle {vehicle}: its tour has no leg to fly (all its targets are the base)")]
+    EmptyTour {
+        /// Vehicle.
+        vehicle: usize,
+    },
+    /// The speed profile along the route.
+    #[error("vehicle {vehicle}: speed profile")]
+    SpeedProfile {
+        /// Vehicle.
+        vehicle: usize,
+        /// Why.
+        #[source]
+        source: SpeedProfileError,
+    },
+    /// The timed waypoints.
+    #[error("vehicle {vehicle}: schedule: {why}")]
+    Schedule {
+        /// Vehicle.
+        vehicle: usize,
+        /// Why.
+        why: String,
+    },
+    /// Deconfliction.
+    #[error("deconfliction: {0}")]
+    Deconfliction(String),
+    /// The contingencies' cost matrix.
+    #[error("contingency costs")]
+    ContingencyCosts(#[source] tours::MatrixError),
+}
 
 /// The outcome of scheduling and deconflicting a set of tours.
 #[derive(Debug, Clone, Serialize)]
@@ -151,16 +200,15 @@ pub fn tour_path<R: Router>(
         // cannot stop never has to reverse on the spot at a target.
         let leg = router
             .path_after(path.edges.last().copied(), w[0], w[1])
-            .ok_or_else(|| {
-                FleetError(format!(
-                    "vehicle {}: no path from node {} to node {} that continues from the edge it arrived along",
-                    vehicle + 1,
-                    w[0],
-                    w[1]
-                ))
+            .ok_or(FleetError::NoLeg {
+                vehicle: vehicle + 1,
+                from: w[0],
+                to: w[1],
             })?;
-        path.extend(&leg)
-            .map_err(|e| FleetError(format!("vehicle {}: {e}", vehicle + 1)))?;
+        path.extend(&leg).map_err(|why| FleetError::Join {
+            vehicle: vehicle + 1,
+            why,
+        })?;
     }
     Ok(path)
 }
@@ -176,10 +224,9 @@ pub fn time_tour<R: Router>(
 ) -> Result<Schedule, FleetError> {
     let path = tour_path(setup, router, vehicle, tour, reversed)?;
     if path.edges.is_empty() {
-        return Err(FleetError(format!(
-            "vehicle {}: its tour has no leg to fly (all its targets are the base)",
-            vehicle + 1
-        )));
+        return Err(FleetError::EmptyTour {
+            vehicle: vehicle + 1,
+        });
     }
     let p = &setup.timing_profile;
     let g = schedule::path_geometry(setup.roadmap, &path, |alpha| {
@@ -231,7 +278,10 @@ pub fn time_tour<R: Router>(
         p.v0,
         0.0,
     )
-    .map_err(|e| FleetError(format!("vehicle {}: speed profile: {e}", vehicle + 1)))?;
+    .map_err(|source| FleetError::SpeedProfile {
+        vehicle: vehicle + 1,
+        source,
+    })?;
     let samples: Vec<ProfileSample> = sp
         .samples
         .iter()
@@ -265,7 +315,10 @@ pub fn time_tour<R: Router>(
         s.tight_uturns = tight_uturns;
         s
     })
-    .map_err(FleetError)
+    .map_err(|why| FleetError::Schedule {
+        vehicle: vehicle + 1,
+        why,
+    })
 }
 
 /// The options of the vehicle at priority position `i` of `n`.
@@ -332,7 +385,8 @@ pub fn schedule_fleet<R: Router + Sync>(
         Ok(s.track())
     };
     let (_, mut dec) =
-        deconflict::resolve(&opts, &setup.traffic, setup.separation, build).map_err(FleetError)?;
+        deconflict::resolve(&opts, &setup.traffic, setup.separation, build)
+            .map_err(FleetError::Deconfliction)?;
     let schedules: Vec<Schedule> = dec
         .resolutions
         .iter()
@@ -410,7 +464,7 @@ pub fn contingencies<R: Router + Sync>(
             .map(|v| if v.is_nan() { f64::INFINITY } else { v })
             .collect(),
     )
-    .map_err(|e| FleetError(format!("contingency costs: {e}")))?;
+    .map_err(FleetError::ContingencyCosts)?;
     let tours_ix: Vec<Vec<usize>> = tours
         .iter()
         .map(|t| t.iter().map(|n| index[n]).collect())

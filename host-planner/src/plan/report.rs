@@ -7,7 +7,10 @@ use std::fmt::Write;
 
 use serde::Serialize;
 
+use crate::coords::LonLat;
 use crate::deconflict::{Conflict, Deconfliction, Other, Separation};
+use crate::plan::request::{Division, Objective};
+use crate::plan::stages::{InfeasibleReason, Stage};
 use crate::timing::wind::Wind;
 
 /// Error budget as reported.
@@ -30,10 +33,10 @@ pub struct BudgetReport {
 pub struct InfeasibleTarget {
     /// Index in the targets file (0-based).
     pub index: usize,
-    /// Longitude, latitude.
-    pub lonlat: [f64; 2],
+    /// Where it is.
+    pub lonlat: LonLat,
     /// Why.
-    pub reason: String,
+    pub reason: InfeasibleReason,
 }
 
 /// One vehicle's figures.
@@ -138,9 +141,9 @@ pub struct Report {
     /// Vehicle profile name.
     pub profile: String,
     /// Allocation method.
-    pub division: String,
+    pub division: Division,
     /// Objective.
-    pub objective: String,
+    pub objective: Objective,
     /// The known mean wind the travel times and schedules were computed in (speed 0: calm);
     /// `sortie simulate <DIR>` flies it as the steady wind unless told otherwise.
     pub wind: Wind,
@@ -192,17 +195,21 @@ pub struct Report {
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Timings {
     /// `(stage, milliseconds)` in pipeline order.
-    pub stage_ms: Vec<(String, f64)>,
+    pub stage_ms: Vec<(Stage, f64)>,
     /// Total, ms.
     pub total_ms: f64,
 }
 
 impl Timings {
     /// Records a stage.
-    pub fn push(&mut self, stage: &str, since: std::time::Instant) {
-        let ms = since.elapsed().as_secs_f64() * 1e3;
+    pub fn push(&mut self, stage: Stage, since: std::time::Instant) {
+        self.push_ms(stage, since.elapsed().as_secs_f64() * 1e3);
+    }
+
+    /// Records a stage measured elsewhere.
+    pub fn push_ms(&mut self, stage: Stage, ms: f64) {
         self.total_ms += ms;
-        self.stage_ms.push((stage.to_string(), ms));
+        self.stage_ms.push((stage, ms));
     }
 }
 

@@ -43,6 +43,24 @@ fn lonlat_ok(lon: f64, lat: f64) -> Result<[f64; 2], String> {
     Ok([lon, lat])
 }
 
+/// Reads a targets file: GeoJSON points when the extension is `.geojson`/`.json` or the text
+/// starts with `{`, else a lon/lat list ([`parse_lonlat_list`]). The one reader of
+/// `sortie roadmap --targets` and `sortie plan --targets`.
+pub fn read(path: &std::path::Path) -> Result<Vec<TargetPoint>, TargetsError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| TargetsError {
+        source_name: name.clone(),
+        location: "file".into(),
+        problem: format!("cannot read: {e}"),
+    })?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if matches!(ext, "geojson" | "json") || text.trim_start().starts_with('{') {
+        parse_geojson(&text, &name)
+    } else {
+        parse_lonlat_list(&text, &name)
+    }
+}
+
 /// Reads GeoJSON target points: a FeatureCollection, Feature or bare geometry of `Point` /
 /// `MultiPoint`. Any other geometry is an error naming the feature.
 pub fn parse_geojson(text: &str, source_name: &str) -> Result<Vec<TargetPoint>, TargetsError> {
