@@ -36,24 +36,61 @@ pub struct Track {
     pub points: Vec<TrackPoint>,
 }
 
+/// A track that is not a trajectory.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrackError {
+    /// Time decreases (or is NaN) between two samples.
+    #[error("track time goes backwards at sample {sample}: {t} s after {previous} s")]
+    TimeBackwards {
+        /// The later sample's index.
+        sample: usize,
+        /// Its time, s.
+        t: f64,
+        /// The previous sample's time, s.
+        previous: f64,
+    },
+    /// A time or coordinate is not finite.
+    #[error("track has a non-finite time or coordinate")]
+    NonFinite,
+}
+
+/// Why deconfliction could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResolveError {
+    /// A vehicle was given no flight option.
+    #[error("vehicle {vehicle} has no flight option")]
+    NoOption {
+        /// The vehicle, 1-based.
+        vehicle: usize,
+    },
+    /// A vehicle's trajectory for an option is not a track.
+    #[error("vehicle {vehicle}")]
+    Track {
+        /// The vehicle, 1-based.
+        vehicle: usize,
+        /// What is wrong with it.
+        #[source]
+        source: TrackError,
+    },
+}
+
 impl Track {
     /// Builds a track, checking that times are finite and non-decreasing.
-    pub fn new(points: Vec<TrackPoint>) -> Result<Self, String> {
+    pub fn new(points: Vec<TrackPoint>) -> Result<Self, TrackError> {
         for (i, w) in points.windows(2).enumerate() {
             if w[1].t < w[0].t || w[1].t.is_nan() {
-                return Err(format!(
-                    "track time goes backwards at sample {}: {} s after {} s",
-                    i + 1,
-                    w[1].t,
-                    w[0].t
-                ));
+                return Err(TrackError::TimeBackwards {
+                    sample: i + 1,
+                    t: w[1].t,
+                    previous: w[0].t,
+                });
             }
         }
         if points
             .iter()
             .any(|p| !p.t.is_finite() || p.pos.iter().any(|c| !c.is_finite()))
         {
-            return Err("track has a non-finite time or coordinate".into());
+            return Err(TrackError::NonFinite);
         }
         Ok(Track { points })
     }
@@ -416,19 +453,23 @@ pub fn resolve<F>(
     traffic: &[FixedTrack],
     sep: Separation,
     mut track: F,
-) -> Result<(Vec<Track>, Deconfliction), String>
+) -> Result<(Vec<Track>, Deconfliction), ResolveError>
 where
-    F: FnMut(usize, FlightOption) -> Result<Track, String>,
+    F: FnMut(usize, FlightOption) -> Result<Track, TrackError>,
 {
     let mut fixed: Vec<Track> = Vec::with_capacity(options.len());
     let mut resolutions = Vec::with_capacity(options.len());
     let mut unresolved = Vec::new();
     for (k, opts) in options.iter().enumerate() {
         let Some(&default) = opts.first() else {
-            return Err(format!("vehicle {} has no flight option", k + 1));
+            return Err(ResolveError::NoOption { vehicle: k + 1 });
         };
         let others: Vec<(usize, &Track)> = fixed.iter().enumerate().collect();
-        let default_track = track(k, default)?;
+        let in_k = |source| ResolveError::Track {
+            vehicle: k + 1,
+            source,
+        };
+        let default_track = track(k, default).map_err(in_k)?;
         let conflicts = conflicts_with(k, &default_track, &others, traffic, sep);
         let mut chosen = (default, default_track);
         let mut resolved = conflicts.is_empty();
@@ -436,7 +477,7 @@ where
         if !resolved {
             for &opt in &opts[1..] {
                 tried += 1;
-                let tr = track(k, opt)?;
+                let tr = track(k, opt).map_err(in_k)?;
                 if conflicts_with(k, &tr, &others, traffic, sep).is_empty() {
                     chosen = (opt, tr);
                     resolved = true;
@@ -624,7 +665,7 @@ mod tests {
         // Vehicle 0 flies east along y = 0; vehicle 1 flies west on the same line at the same
         // time unless reversed (then it flies a parallel line far away) or moved up a layer.
         let layers = [30.0, 40.0];
-        let build = |k: usize, o: FlightOption| -> Result<Track, String> {
+        let build = |k: usize, o: FlightOption| -> Result<Track, TrackError> {
             let z = layers[o.layer];
             Ok(match (k, o.reversed) {
                 (0, _) => Track::new(vec![tp(0.0, -50.0, 0.0, z), tp(20.0, 50.0, 0.0, z)])?,

@@ -411,16 +411,16 @@ mod tests {
 
     #[test]
     fn csv_errors_name_the_line() {
-        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,50,30\nh,0,14,50,30\n").unwrap_err();
+        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,50,30\nh,0,14,50,30\n").unwrap_err().to_string();
         assert!(
             e.contains("line 3") && e.contains("does not increase"),
             "{e}"
         );
-        let e = parse_csv("id,t,lon,lat,alt\nh,zero,14,50,30\n").unwrap_err();
+        let e = parse_csv("id,t,lon,lat,alt\nh,zero,14,50,30\n").unwrap_err().to_string();
         assert!(e.contains("line 2") && e.contains("`t`"), "{e}");
-        let e = parse_csv("id,time,lon,lat\n").unwrap_err();
+        let e = parse_csv("id,time,lon,lat\n").unwrap_err().to_string();
         assert!(e.contains("line 1"), "{e}");
-        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,95,30\nh,1,14,50,30\n").unwrap_err();
+        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,95,30\nh,1,14,50,30\n").unwrap_err().to_string();
         assert!(e.contains("line 2") && e.contains("out of range"), "{e}");
     }
 
@@ -442,15 +442,15 @@ mod tests {
         let g = r#"{"type":"FeatureCollection","features":[
           {"type":"Feature","properties":{"id":"a"},
            "geometry":{"type":"LineString","coordinates":[[14.4,50.1,30],[14.5,50.1,30]]}}]}"#;
-        let e = parse_geojson(g).unwrap_err();
+        let e = parse_geojson(g).unwrap_err().to_string();
         assert!(
             e.contains("feature 0 (id `a`)") && e.contains("no time"),
             "{e}"
         );
         let g = r#"{"type":"Feature","properties":{"times":[0,1]},
            "geometry":{"type":"Point","coordinates":[14.4,50.1]}}"#;
-        assert!(parse_geojson(g).unwrap_err().contains("LineString"));
-        assert!(parse_geojson("[").unwrap_err().contains("JSON"));
+        assert!(parse_geojson(g).unwrap_err().to_string().contains("LineString"));
+        assert!(parse_geojson("[").unwrap_err().to_string().contains("JSON"));
     }
 
     #[test]

@@ -14,10 +14,11 @@ fn leeds(vehicles: usize) -> PlanInputs {
     i
 }
 
+/// The refusal of a bad request, with its sources (as the command prints it).
 fn input_error(i: &PlanInputs) -> String {
     match plan::plan(i) {
-        Err(PlanError::Input(m)) => m,
-        Err(e) => panic!("expected an input error, got {e}"),
+        Err(e @ PlanError::Conflicts { .. }) => panic!("expected an input error, got {e}"),
+        Err(e) => e.chain(),
         Ok(_) => panic!("expected an input error, got a plan"),
     }
 }
@@ -73,7 +74,7 @@ fn a_base_inside_an_obstacle_is_refused_naming_it() {
     let inside = inside.expect("some obstacle has an inner point");
     let (lon, lat) = map.frame.to_lonlat(inside);
     let mut i = leeds(2);
-    i.base = Some([lon, lat]);
+    i.base = Some([lon, lat].into());
     let m = input_error(&i);
     assert!(
         m.contains("--base") && (m.contains("inside obstacle") || m.contains("within et1")),

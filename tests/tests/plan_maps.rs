@@ -182,7 +182,7 @@ fn kirchberg_fixed_wing_is_refused_with_the_reason() {
         sortie_planner::plan::PlanInputs::new(sortie_tests::data_path("maps/kirchberg.osm"), 4);
     i.profile = "fixed-wing".into();
     i.config = Some(config_for("kirchberg.osm", &dir));
-    let err = sortie_planner::plan::plan(&i).unwrap_err().to_string();
+    let err = sortie_planner::plan::plan(&i).unwrap_err().chain();
     assert!(err.contains("no feasible target"), "{err}");
     assert!(err.contains("fixed-wing"), "{err}");
     assert!(err.contains("turn or clearance limits"), "{err}");

@@ -164,7 +164,8 @@ fn a_wind_stronger_than_the_vehicle_is_refused_naming_it() {
         "wind-gale",
     );
     match plan::plan(&i) {
-        Err(PlanError::Input(m)) => {
+        Err(PlanError::Setup(e)) => {
+            let m = e.to_string();
             assert!(
                 m.contains("--wind 50,90") && m.contains("unreachable") && m.contains("8.50 m/s"),
                 "{m}"
@@ -183,7 +184,7 @@ fn a_wind_stronger_than_the_vehicle_is_refused_naming_it() {
         "wind-strong",
     );
     assert!(
-        matches!(plan::plan(&i), Err(PlanError::Input(m)) if m.contains("speed_margin")),
+        matches!(plan::plan(&i), Err(PlanError::Setup(e)) if e.to_string().contains("speed_margin")),
         "a 9 m/s wind against an 8.5 m/s planning airspeed"
     );
 }
@@ -213,7 +214,8 @@ fn a_config_wind_is_used_and_a_bad_one_named() {
     std::fs::write(&cfg, "[plan]\nwind = { speed = 3.0, direction = 180.0 }\n").unwrap();
     i.wind = None;
     match plan::plan(&i) {
-        Err(PlanError::Input(m)) => {
+        Err(e @ PlanError::Input(_)) => {
+            let m = e.chain();
             assert!(m.contains("direction") && m.contains("wind.toml"), "{m}")
         }
         Err(e) => panic!("expected an input error, got {e}"),

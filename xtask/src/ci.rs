@@ -12,7 +12,15 @@ const PROPTEST_SEED: &str = "20261214";
 
 /// Runs every CI step in order, stopping at the first failure.
 pub fn run() -> Result<()> {
+    eprintln!("\n=== tools (installed when missing) ===");
+    crate::setup::ensure_tools()?;
     step("fmt", cargo().args(["fmt", "--all", "--check"]))?;
+    step("unused dependencies (cargo machete)", cargo().arg("machete"))?;
+    eprintln!("\n=== function length (host-planner) ===");
+    crate::lint::long_functions(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../host-planner/src"),
+        crate::lint::MAX_FN_LINES,
+    )?;
     step(
         "clippy (host crates)",
         cargo().args([

@@ -13,13 +13,18 @@ use anyhow::{Context, Result, bail};
 
 mod ci;
 mod firmware;
+mod lint;
+mod setup;
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("ci") => ci::run(),
         Some("bench") => bench(&args[1..]),
-        Some("firmware-test") => firmware::test(&args[1..]),
+        Some("firmware-test") => {
+            setup::ensure_firmware_tools()?;
+            firmware::test(&args[1..])
+        }
         Some("panic-check") => firmware::panic_check_task(&firmware::elf_task(&args[1..])?),
         Some("size-check") => {
             firmware::size_check(&firmware::elf_task(&args[1..])?, None).map(|_| ())

@@ -136,8 +136,8 @@ pub enum FleetError {
         why: String,
     },
     /// Deconfliction.
-    #[error("deconfliction: {0}")]
-    Deconfliction(String),
+    #[error("deconfliction")]
+    Deconfliction(#[source] deconflict::ResolveError),
     /// The contingencies' cost matrix.
     #[error("contingency costs")]
     ContingencyCosts(#[source] tours::MatrixError),

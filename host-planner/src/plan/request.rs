@@ -136,6 +136,15 @@ impl std::str::FromStr for ProfileSpec {
     }
 }
 
+impl From<&str> for ProfileSpec {
+    fn from(s: &str) -> Self {
+        match s.parse() {
+            Ok(p) => p,
+            Err(never) => match never {},
+        }
+    }
+}
+
 /// Everything `sortie plan` is asked, as given: file paths, not yet read.
 #[derive(Debug, Clone)]
 pub struct PlanInputs {
