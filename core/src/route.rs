@@ -2,8 +2,9 @@
 //!
 //! The search runs over *directed edges* (state `2·e + d`: edge `e` traversed `a → b` for
 //! `d = 0`, `b → a` for `d = 1`), so that the turn at every node can be checked against the road
-//! width of SPEC.md: turning by `α` at node `n` (the angle between the arriving and leaving edges,
-//! `π` straight through, `→ 0` a U-turn) needs `clearance(n) ≥ et2(α)` ([`et2`]).
+//! width (docs/method.md, Road width et2): turning by `α` at node `n` (the angle between the
+//! arriving and leaving edges, `π` straight through, `→ 0` a U-turn) needs `clearance(n) ≥ et2(α)`
+//! ([`et2`]).
 //!
 //! Memory is fixed ([`RoutePlanner`], sized by [`crate::config`]): the adjacency (CSR), one `f32`
 //! distance and one `u16` predecessor per directed edge, a settled bitset and a `heapless`
@@ -24,10 +25,10 @@ pub const HEAP_CAPACITY: usize = 2048;
 /// Sentinel for "no predecessor" / "not reached".
 const NONE: u16 = u16::MAX;
 
-/// Road width `et2(α)` needed to turn by `α` (radians, SPEC.md convention) for a profile:
-/// `b1 + rmin·(csc(α/2) − 1)`, with `b1 = (vmax² − vmin²)/(2·amax)` and `rmin = vmin²/amax`,
-/// capped at the U-turn value `b1 + 2·rmin` (a turn circle fits there); 0 for a hover-capable
-/// vehicle.
+/// Road width `et2(α)` needed to turn by `α` (radians, in the convention of docs/method.md, Road
+/// width et2) for a profile: `b1 + rmin·(csc(α/2) − 1)`, with `b1 = (vmax² − vmin²)/(2·amax)` and
+/// `rmin = vmin²/amax`, capped at the U-turn value `b1 + 2·rmin` (a turn circle fits there); 0 for
+/// a hover-capable vehicle.
 pub fn et2(alpha: f32, p: &VehicleProfile) -> f32 {
     if p.hover || p.vmin <= 0.0 || p.amax <= 0.0 {
         return 0.0;

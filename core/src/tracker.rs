@@ -1,4 +1,4 @@
-//! The discrete tracker of SPEC.md Eq. (4), in `f32`.
+//! The discrete tracker of Eq. (4) (docs/method.md, Tracking), in `f32`.
 //!
 //! ```text
 //! x(k+1) = x(k) + T·v(k)                                  (the vehicle)
@@ -9,7 +9,7 @@
 //! With `kd = 0` and no feed-forward, `u` is exactly the paper's command `(x_ref − x̂)/τx`. At the
 //! paper's parameters (τx 0.25 s, τv 0.5 s) that loop is under-damped: its characteristic
 //! polynomial `τv·τx·s² + τx·s + 1` has damping ratio `ζ = ½·√(τx/τv) ≈ 0.354`, so a unit step
-//! overshoots by about 30 % (the paper's "ripples"). SPEC.md asks for no overshoot; the velocity
+//! overshoots by about 30 % (the paper's "ripples"). The method asks for no overshoot; the velocity
 //! damping term `kd` gives `τv·s² + (1 + kd)·s + 1/τx`, critically damped for
 //! `kd = 2·√(τv/τx) − 1` ([`critical_damping`], ≈ 1.83 there). `kd` is a profile field, so the
 //! literal Eq. (4) stays one setting away.

@@ -130,7 +130,8 @@ fn square_max_cross_track(
 /// `Δv = √2·v`; the critically damped error loop (ωn = √(1/(τx·τv)) ≈ 2.83 rad/s) answers with a
 /// peak deviation of about `Δv/(e·ωn)`: 1.47 m at 8 m/s, 0.92 m at vmin = 5 m/s. Measured:
 /// 1.71 m and 1.01 m (command saturation at vmax adds a little). Asserted: 2.0 m at a constant
-/// 8 m/s, 1.2 m when the schedule slows to vmin at each corner as SPEC.md's 1D optimal control does.
+/// 8 m/s, 1.2 m when the schedule slows to vmin at each corner as the 1D optimal control does
+/// (docs/method.md, Step 7: speed profiles).
 const SQUARE_BOUND_CONSTANT_SPEED_M: f32 = 2.0;
 const SQUARE_BOUND_SLOW_CORNERS_M: f32 = 1.2;
 

@@ -1,4 +1,5 @@
-//! Error budget (SPEC.md "Error budget"): the obstacle buffer `et1` and the road width `et2(α)`.
+//! Error budget (docs/method.md, Error budget): the obstacle buffer `et1` and the road width
+//! `et2(α)`.
 //!
 //! Every error source of the paper's Section 2.1 becomes metres; their sum `et1` pads every
 //! obstacle before the Voronoi stage. The defaults are the paper's numbers and give
@@ -158,9 +159,9 @@ impl fmt::Display for ErrorBudget {
 }
 
 /// Road width `et2(α)` a vehicle needs at a node where it turns by the angle `α` between the two
-/// edges (`α = π` straight through, `α → 0` a U-turn), after SPEC.md / the prior work's Fig. 6:
-/// `et2 = b1 + b2`, `b1 = (vmax² − vmin²)/(2·amax)` (braking to `vmin`),
-/// `b2 = rmin·(csc(α/2) − 1)`, `rmin = vmin²/amax`.
+/// edges (`α = π` straight through, `α → 0` a U-turn), after the prior work's Fig. 6
+/// (docs/method.md, Road width et2): `et2 = b1 + b2`, `b1 = (vmax² − vmin²)/(2·amax)` (braking to
+/// `vmin`), `b2 = rmin·(csc(α/2) − 1)`, `rmin = vmin²/amax`.
 ///
 /// * The paper reports `3.75 + 0.29 = 4.04 m` for `α = 120°` with the fixed-wing profile
 ///   (`vmin` 5, `vmax` 10, `amax` 10); the formula gives `b2 = 2.5·(csc 60° − 1) = 0.387 m`, so

@@ -1,5 +1,6 @@
-//! Contingencies (SPEC "Losses and changes"): for the loss of any one vehicle, the re-allocation
-//! of its targets to the others, precomputed so the fleet can switch without a planner.
+//! Contingencies (docs/method.md, Contingencies): for the loss of any one vehicle, the
+//! re-allocation of its targets to the others, precomputed so the fleet can switch without a
+//! planner.
 //!
 //! The plan covers the worst case, a loss at launch: every target of the lost vehicle is still to
 //! be visited. Each survivor keeps its own tour; the lost vehicle's targets are inserted one by

@@ -1,4 +1,5 @@
-//! Deconfliction of timed 3D trajectories, continuously in time (SPEC step 9, "conflicts").
+//! Deconfliction of timed 3D trajectories, continuously in time (docs/method.md, Step 9:
+//! deconfliction).
 //!
 //! A trajectory is a piecewise-linear [`Track`] of `(t, x, y, z)` samples in local ENU metres.
 //! Between two samples a vehicle moves on a straight line at constant velocity, so the relative
@@ -9,12 +10,12 @@
 //! are separated vertically). [`encounters`] finds those intervals exactly (roots of the
 //! quadratic, no time sampling).
 //!
-//! Resolution ([`resolve`]) follows SPEC.md: vehicles are fixed one after another (priority
-//! order = vehicle index); each takes the first option of its list that is free of conflicts
-//! with the vehicles already fixed and with known traffic. The option list is built by the
-//! caller: the plan, then the reversed launch direction, then each other altitude layer of the
-//! band (forward, then reversed), then, as an extension of the paper, later launch slots.
-//! Every conflict found with the vehicle's default option is reported with the option that
+//! Resolution ([`resolve`]) follows docs/method.md, Step 9: deconfliction: vehicles are fixed one
+//! after another (priority order = vehicle index); each takes the first option of its list that is
+//! free of conflicts with the vehicles already fixed and with known traffic. The option list is
+//! built by the caller: the plan, then the reversed launch direction, then each other altitude
+//! layer of the band (forward, then reversed), then, as an extension of the paper, later launch
+//! slots. Every conflict found with the vehicle's default option is reported with the option that
 //! resolved it, or as unresolved.
 
 use serde::Serialize;

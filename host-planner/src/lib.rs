@@ -1,6 +1,6 @@
 //! sortie-planner: the host side of sortie.
 //!
-//! Each stage is a plain function from one value to the next (see DESIGN.md):
+//! Each stage is a plain function from one value to the next (see ARCHITECTURE.md):
 //! map ingest → error budget → buffer + Voronoi roadmap → speed profiles and all-pairs travel
 //! times → allocation and tours → deconfliction and timed schedules → mission blobs and exports.
 

@@ -145,7 +145,8 @@ pub struct UTurnLoops {
     pub size_min_m: f64,
     /// Room kept between the loop and the node's clearance circle, metres.
     pub margin_m: f64,
-    /// Clearance a node needs for a U-turn at all (SPEC's `et2(0) = b1 + 2·rmin`), metres.
+    /// Clearance a node needs for a U-turn at all (`et2(0) = b1 + 2·rmin`, docs/method.md, Road
+    /// width et2), metres.
     pub need_clearance_m: f64,
 }
 

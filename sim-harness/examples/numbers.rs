@@ -1,5 +1,5 @@
-//! The numbers quoted in `notes/issue-2-sim.md`: closed-loop square, the paper's gust, and a
-//! Monte Carlo campaign under GPS error and wind.
+//! The simulator's reference numbers (docs/method.md, Simulation and the robustness claim):
+//! closed-loop square, the paper's gust, and a Monte Carlo campaign under GPS error and wind.
 //!
 //! `cargo run --release -p sortie-sim --example numbers`
 
@@ -82,7 +82,7 @@ fn main() {
         };
         let v = run(&straight, &world, &cfg).vehicles[0].clone();
         println!(
-            "1 km straight at vmax, paper gust ({label}): max cross-track {:.3} m (SPEC e_wind 3.75 m; open loop ½a_wD² = 1.25 m)",
+            "1 km straight at vmax, paper gust ({label}): max cross-track {:.3} m (budget e_wind 3.75 m; open loop ½a_wD² = 1.25 m)",
             v.max_cross_track
         );
     }

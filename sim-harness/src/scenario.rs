@@ -26,7 +26,7 @@ pub enum ScenarioError {
     Invalid(ValidationError),
 }
 
-/// The paper's error budget (SPEC "Error budget"): 6 + 4 + 3.75 = 13.75 m.
+/// The paper's error budget (docs/method.md, Error budget): 6 + 4 + 3.75 = 13.75 m.
 pub fn paper_budget() -> ErrorBudget {
     ErrorBudget {
         e_map: 6.0,

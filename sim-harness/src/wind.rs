@@ -1,11 +1,11 @@
 //! Wind felt by one vehicle: a steady wind, the paper's persistent perpendicular gust, and an
 //! optional Dryden-like turbulence.
 //!
-//! **Gust** (SPEC "wind gust"): the paper's worst case is a disturbance acceleration
-//! `a_w = 0.1 m/s²` perpendicular to the track, sustained while the vehicle flies `d = 50 m` at
-//! `vmax = 10 m/s`, i.e. for `D = d / vmax = 5 s`; uncorrected it displaces the vehicle by
-//! `½ a_w D² = 1.25 m`. Here the gust is a wind velocity `w_g` that, from each onset, grows at
-//! `a_w` perpendicular to the vehicle's *current* horizontal ground track (so it stays
+//! **Gust** (docs/method.md, Error budget, `e_wind`): the paper's worst case is a disturbance
+//! acceleration `a_w = 0.1 m/s²` perpendicular to the track, sustained while the vehicle flies
+//! `d = 50 m` at `vmax = 10 m/s`, i.e. for `D = d / vmax = 5 s`; uncorrected it displaces the
+//! vehicle by `½ a_w D² = 1.25 m`. Here the gust is a wind velocity `w_g` that, from each onset,
+//! grows at `a_w` perpendicular to the vehicle's *current* horizontal ground track (so it stays
 //! perpendicular through turns) for `D` seconds, then decays back to zero at the same rate (a
 //! gust leaves no steady wind behind). Onsets start at `first_onset` and repeat every `period`;
 //! a period shorter than `2·D` lets gusts pile up into a growing wind.

@@ -11,7 +11,8 @@ fn square_route_fixed_wing_stays_within_the_road_width() {
     let p = fixed_wing();
     let m = run(&one(square_mission(p)), &World::empty(), &calm());
     let v = &m.vehicles[0];
-    // Bound: the road width SPEC reserves for a 90° turn, et2(90°) = 3.75 + 2.5·(√2 − 1) ≈ 4.79 m.
+    // Bound: the road width reserved for a 90° turn (docs/method.md, Road width et2), et2(90°) =
+    // 3.75 + 2.5·(√2 − 1) ≈ 4.79 m.
     let bound = et2(&p, std::f64::consts::FRAC_PI_2);
     assert!(
         v.max_cross_track <= bound,
@@ -58,7 +59,7 @@ fn square_route_multirotor_hugs_the_corners() {
     let p = sortie_core::mission::VehicleProfile::paper_multirotor();
     let m = run(&one(square_mission(p)), &World::empty(), &calm());
     let v = &m.vehicles[0];
-    // A hover-capable vehicle stops at each corner (vmin = 0, so SPEC reserves et2 = 0): what is
+    // A hover-capable vehicle stops at each corner (vmin = 0, so the road width et2 is 0): what is
     // left is the overshoot of the velocity lag τv = 0.5 s (about 1.3 m). Bound: 1.5 m.
     assert!(
         v.max_cross_track <= 1.5,
@@ -80,7 +81,7 @@ fn gust(side: GustSide, period: f64) -> GustConfig {
 #[test]
 fn paper_gust_deviation_stays_under_spec_e_wind() {
     let p = fixed_wing();
-    let e_wind = 3.75; // SPEC: S_w · ½ a_w (d / vmax)² = 3 × 1.25 m
+    let e_wind = 3.75; // docs/method.md, Error budget: S_w · ½ a_w (d / vmax)² = 3 × 1.25 m
     let open_loop = GustConfig::PAPER.open_loop_displacement();
     assert!((open_loop - 1.25).abs() < 1e-12);
     // (steady wind, gust side, gust period, planned cruise speed). With a steady wind the route

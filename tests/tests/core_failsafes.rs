@@ -42,8 +42,8 @@ fn mission(on_breach: FailsafeAction) -> Mission {
         },
         ..Default::default()
     };
-    // The schedule of SPEC.md's 1D optimal control: vmin = 5 m/s at each corner, vmax = 10 m/s
-    // mid-leg (25 m at a mean 7.5 m/s per half-leg).
+    // The schedule of the 1D optimal control (docs/method.md, Step 7: speed profiles): vmin = 5 m/s
+    // at each corner, vmax = 10 m/s mid-leg (25 m at a mean 7.5 m/s per half-leg).
     let pts = [
         [0.0, 0.0],
         [25.0, 0.0],

@@ -2,10 +2,10 @@
 //! (3 multirotors, fixed seed) under both objectives. Both are valid — every target once, no
 //! unresolved conflict, every blob decodes — and `report.json` names the objective.
 //!
-//! The energy objective is SPEC's "least total energy" (each tour within the endurance): the
-//! min-max solver minimises the sum of the tours' energies over the energy matrix, where the
-//! time objective minimises the longest tour. So what the energy plan must win is the *total*
-//! energy, not the largest per-vehicle energy (moving targets onto fewer vehicles saves the
+//! The energy objective is "least total energy" (each tour within the endurance; docs/method.md,
+//! Energy): the min-max solver minimises the sum of the tours' energies over the energy matrix,
+//! where the time objective minimises the longest tour. So what the energy plan must win is the
+//! *total* energy, not the largest per-vehicle energy (moving targets onto fewer vehicles saves the
 //! trips out of and back into the base, and a min-max plan balances exactly that away).
 //! The solver's energies are matrix energies at `vmax` (the travel-time stage), the report's
 //! the flown profiles' (timed with the speed margins), so the comparison allows 2 %.

@@ -1,5 +1,6 @@
-//! Turn-aware all-pairs travel times (SPEC.md step 8): brute force agreement, turn restrictions,
-//! wind asymmetry, and consistency with the speed profile along the recovered paths.
+//! Turn-aware all-pairs travel times (docs/method.md, Step 8: turn-aware travel times): brute force
+//! agreement, turn restrictions, wind asymmetry, and consistency with the speed profile along the
+//! recovered paths.
 
 use proptest::prelude::*;
 use sortie_planner::paths::{self, Objective, synthetic};
@@ -31,8 +32,9 @@ fn all_targets(r: &Roadmap) -> Vec<u32> {
     (0..r.nodes.len() as u32).collect()
 }
 
-/// Clearance a turn needs, written independently of the planner: SPEC.md's road width for a
-/// turn flown at vmin, the full-speed excursion for a node flown straight through.
+/// Clearance a turn needs, written independently of the planner: the road width (docs/method.md,
+/// Road width et2) for a turn flown at vmin, the full-speed excursion for a node flown straight
+/// through.
 fn et2(p: &VehicleProfile, alpha: f64) -> f64 {
     if p.vmin == 0.0 {
         return 0.0;

@@ -1,4 +1,5 @@
-//! Speed profiles (SPEC.md step 7): bounds at every sample, closed forms, and `time ≥ length/vmax`.
+//! Speed profiles (docs/method.md, Step 7: speed profiles): bounds at every sample, closed forms,
+//! and `time ≥ length/vmax`.
 
 use proptest::prelude::*;
 use sortie_planner::timing::speed_profile::segment_time;

@@ -24,7 +24,7 @@ pub struct GeoOrigin {
     pub alt_m: f32,
 }
 
-/// Dynamics and control parameters of one vehicle type (SPEC.md "Vehicles").
+/// Dynamics and control parameters of one vehicle type (docs/method.md, Vehicles).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct VehicleProfile {
@@ -85,7 +85,7 @@ impl VehicleProfile {
     }
 }
 
-/// The error budget the plan was built with (SPEC.md "Error budget"), metres.
+/// The error budget the plan was built with (docs/method.md, Error budget), metres.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ErrorBudget {

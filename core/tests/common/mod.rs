@@ -36,7 +36,8 @@ pub fn square_route(speed: f32, half_width: f32) -> Vec<Waypoint, 1024> {
     r
 }
 
-/// The square of [`square_route`] with the speed schedule of SPEC.md's 1D optimal control:
+/// The square of [`square_route`] with the speed schedule of the 1D optimal control
+/// (docs/method.md, Step 7: speed profiles):
 /// `vmin` at each corner, accelerating at ≤ amax to `vmax` mid-leg and braking back.
 pub fn square_route_slow_corners(p: &VehicleProfile, half_width: f32) -> Vec<Waypoint, 1024> {
     let pts = [

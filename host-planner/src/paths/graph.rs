@@ -30,8 +30,8 @@ pub(crate) struct Transition {
 }
 
 /// The clearance a turn by `α` needs at a node. A turn the vehicle slows down for needs the
-/// road width `et2(α)` of SPEC.md ([`crate::budget::et2`]: braking room `b1` plus the turn's
-/// excursion at `vmin`). A node flown straight through (see
+/// road width `et2(α)` (docs/method.md, Road width et2; [`crate::budget::et2`]: braking room `b1`
+/// plus the turn's excursion at `vmin`). A node flown straight through (see
 /// [`VehicleProfile::is_straight_through`]) involves no braking, so it needs only the excursion
 /// of the small turn at full speed, `(vmax²/amax)·(csc(α/2) − 1)` (zero for α = π). A
 /// hover-capable vehicle needs none.

@@ -1,4 +1,5 @@
-//! Turn-aware all-pairs shortest paths over the roadmap (SPEC.md step 8).
+//! Turn-aware all-pairs shortest paths over the roadmap (docs/method.md, Step 8: turn-aware
+//! travel times).
 //!
 //! The search runs on (node, incoming edge) states, so a turn is only taken when the node's
 //! clearance is at least the road width `et2(α)` the turn needs; it minimises time (default),

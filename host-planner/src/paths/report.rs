@@ -75,8 +75,9 @@ pub struct TimesStage {
     pub summary: MatrixSummary,
     /// Wall time of the all-pairs search, ms.
     pub search_ms: f64,
-    /// With a wind: per-leg time added by the wind over calm air (the `w_k` of SPEC.md Eq. (5)
-    /// leg by leg; a tour's `w_k` is the sum over its legs, see [`crate::timing::wind::allowances`]).
+    /// With a wind: per-leg time added by the wind over calm air (the `w_k` of Eq. (5),
+    /// docs/method.md, Allocation objective, leg by leg; a tour's `w_k` is the sum over its legs,
+    /// see [`crate::timing::wind::allowances`]).
     pub wind_increase: Option<WindIncrease>,
 }
 

@@ -1,4 +1,5 @@
-//! Filtering of the classified Voronoi edges into the roadmap graph (SPEC step 6).
+//! Filtering of the classified Voronoi edges into the roadmap graph (docs/method.md, Step 6:
+//! filter).
 //!
 //! 1. keep edges in free space that do not touch the buffered obstacles (or the area boundary)
 //!    and whose clearance exceeds `min_clearance`;

@@ -89,8 +89,8 @@ impl Roadmap {
     }
 
     /// The turn angle `α` at `node` when arriving along `e_in` and leaving along `e_out`, in the
-    /// convention of SPEC.md's road width: the angle between the two edges at the node, so
-    /// `α = π` is straight through and `α → 0` is a U-turn.
+    /// convention of the road width (docs/method.md, Road width et2): the angle between the two
+    /// edges at the node, so `α = π` is straight through and `α → 0` is a U-turn.
     pub fn turn_angle(&self, e_in: EdgeId, node: NodeId, e_out: EdgeId) -> f64 {
         let u = self.departure_direction(e_in, node);
         let v = self.departure_direction(e_out, node);

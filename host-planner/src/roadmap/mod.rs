@@ -1,5 +1,6 @@
-//! The roadmap (SPEC steps 4–6): buffer + union of the obstacles by `et1`, exact segment Voronoi
-//! of the free-space boundary, filtering into a graph of edges with their clearances.
+//! The roadmap (docs/method.md, Step 4: buffer to Step 6: filter): buffer + union of the obstacles
+//! by `et1`, exact segment Voronoi of the free-space boundary, filtering into a graph of edges with
+//! their clearances.
 //!
 //! Guarantee: every kept edge lies in free space, i.e. outside the snapped buffered obstacles,
 //! which contain the exact `et1` offset of every obstacle (the buffer distance is grown for the

@@ -1,5 +1,5 @@
-//! Turn admissibility: a turn by `α` at a node needs `clearance(node) ≥ et2(α)` (SPEC.md road
-//! width), for a vehicle profile (`vmin`, `vmax`, `amax`).
+//! Turn admissibility: a turn by `α` at a node needs `clearance(node) ≥ et2(α)` (docs/method.md,
+//! Road width et2), for a vehicle profile (`vmin`, `vmax`, `amax`).
 
 use super::graph::{EdgeId, NodeId, Roadmap};
 use crate::budget::et2;

@@ -1,5 +1,6 @@
 //! Travel times: vehicle profiles, energy models, wind, the 1D time-optimal speed profile
-//! (SPEC.md step 7) and the surveillance targets that the all-pairs search connects.
+//! (docs/method.md, Step 7: speed profiles) and the surveillance targets that the all-pairs search
+//! connects.
 
 pub mod energy;
 pub mod profile;

@@ -101,7 +101,7 @@ impl Endurance {
     }
 }
 
-/// One vehicle type (SPEC.md "Vehicles"). All values SI.
+/// One vehicle type (docs/method.md, Vehicles). All values SI.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleProfile {

@@ -1,4 +1,4 @@
-//! The 1D time-optimal speed profile along a path (SPEC.md step 7).
+//! The 1D time-optimal speed profile along a path (docs/method.md, Step 7: speed profiles).
 //!
 //! The path is a polyline with a speed cap at every vertex (the speed a turn allows, or none) and
 //! a maximum ground speed on every segment (`vmax`, changed by the wind). The time-optimal profile

@@ -1,5 +1,5 @@
 //! A known mean wind: ground speed from the wind triangle, and the wind and obstacle allowances
-//! `w_k`, `o_k` of SPEC.md Eq. (5).
+//! `w_k`, `o_k` of Eq. (5) (docs/method.md, Allocation objective).
 
 use serde::{Deserialize, Serialize};
 
@@ -105,7 +105,8 @@ impl std::fmt::Display for Wind {
     }
 }
 
-/// The per-vehicle allowances of SPEC.md Eq. (5), added to a tour's travel time.
+/// The per-vehicle allowances of Eq. (5) (docs/method.md, Allocation objective), added to a tour's
+/// travel time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Allowances {
     /// `w_k`: time added by the known wind (the tour's time in wind minus its calm time), s.

@@ -1,5 +1,6 @@
-//! Tour solvers (SPEC step 9): the memetic GA TSP solver, region division (URD, KVRD), node
-//! exchange (NEA) and the direct min-max mTSP, plus a TSPLIB reader for benchmarking.
+//! Tour solvers (docs/method.md, Step 9-1 to Step 9-3 and Min-max mTSP): the memetic GA TSP solver,
+//! region division (URD, KVRD), node exchange (NEA) and the direct min-max mTSP, plus a TSPLIB
+//! reader for benchmarking.
 //!
 //! Everything works on a [`Matrix`] of costs (travel times, or energy), symmetric or not.
 

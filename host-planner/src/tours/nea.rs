@@ -1,5 +1,5 @@
-//! Node exchange (NEA, SPEC step 9-3): equalise region tour times by moving single nodes
-//! between adjacent regions.
+//! Node exchange (NEA, docs/method.md, Step 9-3: NEA): equalise region tour times by moving single
+//! nodes between adjacent regions.
 //!
 //! While two adjacent regions' tour times differ by more than `Td`, the node of the longer tour
 //! that is closest to the adjacent (shorter) tour moves into it; both TSPs are re-solved and the

@@ -1,5 +1,6 @@
-//! Region division (SPEC step 9-1): URD (equal-area strips) and KVRD (K-means, regions = the
-//! Voronoi cells of the centroids, i.e. every node goes to its nearest centroid).
+//! Region division (docs/method.md, Step 9-1: region division): URD (equal-area strips) and KVRD
+//! (K-means, regions = the Voronoi cells of the centroids, i.e. every node goes to its nearest
+//! centroid).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

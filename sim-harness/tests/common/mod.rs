@@ -40,8 +40,8 @@ pub fn calm() -> SimConfig {
     }
 }
 
-/// SPEC's road width `et2(α) = (vmax² − vmin²)/(2 amax) + (vmin²/amax)·(csc(α/2) − 1)` for a turn
-/// between edges meeting at angle `α` (radians).
+/// The road width (docs/method.md, Road width et2) `et2(α) = (vmax² − vmin²)/(2 amax) +
+/// (vmin²/amax)·(csc(α/2) − 1)` for a turn between edges meeting at angle `α` (radians).
 pub fn et2(p: &VehicleProfile, alpha: f64) -> f64 {
     let (vmin, vmax, amax) = (f64::from(p.vmin), f64::from(p.vmax), f64::from(p.amax));
     let b1 = (vmax * vmax - vmin * vmin) / (2.0 * amax);
