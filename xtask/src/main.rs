@@ -2,7 +2,8 @@
 //!
 //! Tasks:
 //! * `ci` — fmt check, clippy `-D warnings`, every test, the core for thumbv7em, the firmware.
-//! * `bench <name>` — run a benchmark that prints a table (`cargo xtask bench list` lists them).
+//! * `bench <NAME|all>` — run benchmarks that print tables and record them in
+//!   `docs/benchmarks.md` (`cargo xtask bench list` lists them).
 //! * `firmware-test [--plan MAP | --blob FILE] [--seed N] [--timeout SECS]` — the firmware in
 //!   the loop (QEMU).
 //! * `panic-check [ELF]`, `size-check [ELF]` — the firmware ELF checks alone.
@@ -11,6 +12,7 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
+mod bench;
 mod ci;
 mod firmware;
 
@@ -18,7 +20,7 @@ fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("ci") => ci::run(),
-        Some("bench") => bench(&args[1..]),
+        Some("bench") => bench::run(&args[1..]),
         Some("firmware-test") => firmware::test(&args[1..]),
         Some("panic-check") => firmware::panic_check_task(&firmware::elf_task(&args[1..])?),
         Some("size-check") => {
@@ -26,41 +28,11 @@ fn main() -> Result<()> {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | bench NAME [ARGS...] | firmware-test [--plan MAP | --blob FILE] | panic-check [ELF] | size-check [ELF]>"
+                "usage: cargo xtask <ci | bench NAME|all [ARGS...] | firmware-test [--plan MAP | --blob FILE] | panic-check [ELF] | size-check [ELF]>"
             );
             bail!("unknown or missing task")
         }
     }
-}
-
-/// Benchmarks: (name, package, bench target).
-const BENCHES: &[(&str, &str, &str)] = &[
-    ("step", "sortie-core", "step"),
-    ("sim", "sortie-sim", "sim"),
-    ("roadmap", "sortie-planner", "roadmap"),
-    ("paths", "sortie-planner", "paths"),
-    ("tsp", "sortie-planner", "tsp"),
-    ("plan", "sortie-planner", "plan"),
-    ("regions", "sortie-planner", "regions"),
-];
-
-fn bench(args: &[String]) -> Result<()> {
-    let Some(name) = args.first() else {
-        bail!("usage: cargo xtask bench <NAME|list> [ARGS...]")
-    };
-    if name == "list" {
-        for (n, p, _) in BENCHES {
-            println!("{n:10} ({p})");
-        }
-        return Ok(());
-    }
-    let Some((_, package, target)) = BENCHES.iter().find(|(n, _, _)| n == name) else {
-        bail!("no benchmark named {name:?}; `cargo xtask bench list` lists them")
-    };
-    let mut cmd = cargo();
-    cmd.args(["bench", "-p", package, "--bench", target, "--"])
-        .args(&args[1..]);
-    run(&mut cmd)
 }
 
 /// A `cargo` command using the same cargo that runs xtask.
