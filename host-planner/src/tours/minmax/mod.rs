@@ -564,11 +564,32 @@ fn giant_budget(n: usize) -> (usize, u64) {
 
 /// Solves the min-max mTSP over `m`: vehicle `k` starts and ends at `depots[k]`; every other
 /// node is a target visited exactly once.
+///
+/// The steps: check the inputs and pick the matrix the search optimises
+/// ([`search_matrix`]), list the targets and their nearest targets ([`Problem::new`]), solve
+/// the giant tour ([`Problem::giant_tour`]), run the synchronised searches from its split
+/// ([`search`]), and report the best solution under the main matrix ([`Problem::solution`]).
 pub fn solve_minmax(
     m: &Matrix,
     depots: &[usize],
     opts: &MinMaxOptions,
 ) -> Result<MinMaxSolution, MinMaxError> {
+    let (p, endurance) = search_matrix(m, depots, &opts.objective)?;
+    let prob = Problem::new(p, depots, endurance, opts.parallel);
+    let started = Instant::now();
+    let deadline = started + opts.time_limit;
+    let giant = prob.giant_tour(opts);
+    let (best, iterations) = search(&prob, &giant, opts, started, deadline);
+    Ok(prob.solution(m, &best, iterations))
+}
+
+/// Checks the launch points and the objective's data against `m`; returns the matrix the
+/// search optimises (`m` itself, or the energy matrix) and the endurances (energy only).
+fn search_matrix<'a>(
+    m: &'a Matrix,
+    depots: &[usize],
+    objective: &'a MinMaxObjective,
+) -> Result<(&'a Matrix, Option<Vec<f64>>), MinMaxError> {
     let n = m.len();
     if depots.is_empty() {
         return Err(MinMaxError::NoVehicles);
@@ -576,8 +597,8 @@ pub fn solve_minmax(
     if let Some((vehicle, &index)) = depots.iter().enumerate().find(|(_, d)| **d >= n) {
         return Err(MinMaxError::BadDepot { vehicle, index, n });
     }
-    let (p, endurance) = match &opts.objective {
-        MinMaxObjective::LongestTour => (m, None),
+    match objective {
+        MinMaxObjective::LongestTour => Ok((m, None)),
         MinMaxObjective::Energy { energy, endurance } => {
             if energy.len() != n {
                 return Err(MinMaxError::BadEnergy(format!(
@@ -592,101 +613,183 @@ pub fn solve_minmax(
                     depots.len()
                 )));
             }
-            (energy, Some(endurance.clone()))
+            Ok((energy, Some(endurance.clone())))
         }
-    };
-    let mut is_depot = vec![false; n];
-    depots.iter().for_each(|&d| is_depot[d] = true);
-    let targets: Vec<usize> = (0..n).filter(|&v| !is_depot[v]).collect();
-    let nearest = |v: usize| {
-        let mut o: Vec<usize> = targets.iter().copied().filter(|&t| t != v).collect();
-        let key = |t: usize| p.get(v, t).min(p.get(t, v));
-        let cmp = |a: &usize, b: &usize| key(*a).total_cmp(&key(*b)).then(a.cmp(b));
-        if NEAR < o.len() {
-            o.select_nth_unstable_by(NEAR, cmp);
-            o.truncate(NEAR);
-        }
-        o.sort_by(cmp);
-        o
-    };
-    let near: Vec<Vec<usize>> = if opts.parallel {
-        (0..n).into_par_iter().map(nearest).collect()
-    } else {
-        (0..n).map(nearest).collect()
-    };
-    let prob = Problem {
-        p,
-        depots: depots.to_vec(),
-        targets,
-        near,
-        endurance,
-    };
-    let started = Instant::now();
-    let deadline = started + opts.time_limit;
+    }
+}
 
-    // Giant tour through the first launch point and every target, then the min-max split.
-    let mut giant_nodes = vec![depots[0]];
-    giant_nodes.extend(&prob.targets);
-    let gm = p.sub(&giant_nodes);
-    let (population, generations) = giant_budget(giant_nodes.len());
-    let tsp = TspOptions {
-        shape: Shape::Closed { depot: 0 },
-        // A safety net only: the generation cap bounds the work.
-        time_limit: opts.time_limit,
-        seed: opts.seed,
-        islands: 1,
-        parallel: false,
-        population,
-        max_generations: Some(generations),
-        stall_generations: Some(12),
-        ..TspOptions::default()
-    };
-    let giant = solve_tsp(&gm, &tsp)
-        .map(|t| t.order)
-        .unwrap_or_else(|_| (0..giant_nodes.len()).collect());
-    let g: Vec<usize> = giant.iter().skip(1).map(|&i| giant_nodes[i]).collect();
-    let runs = opts.runs.max(1);
-    let minmax = prob.endurance.is_none();
-    let start = |r: usize| {
-        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+impl<'a> Problem<'a> {
+    /// The problem over the search matrix `p`: every node that is no launch point is a target;
+    /// each node's [`NEAR`] nearest targets (by the shorter direction, ties by index).
+    fn new(p: &'a Matrix, depots: &[usize], endurance: Option<Vec<f64>>, parallel: bool) -> Self {
+        let n = p.len();
+        let mut is_depot = vec![false; n];
+        depots.iter().for_each(|&d| is_depot[d] = true);
+        let targets: Vec<usize> = (0..n).filter(|&v| !is_depot[v]).collect();
+        let nearest = |v: usize| {
+            let mut o: Vec<usize> = targets.iter().copied().filter(|&t| t != v).collect();
+            let key = |t: usize| p.get(v, t).min(p.get(t, v));
+            let cmp = |a: &usize, b: &usize| key(*a).total_cmp(&key(*b)).then(a.cmp(b));
+            if NEAR < o.len() {
+                o.select_nth_unstable_by(NEAR, cmp);
+                o.truncate(NEAR);
+            }
+            o.sort_by(cmp);
+            o
+        };
+        let near: Vec<Vec<usize>> = if parallel {
+            (0..n).into_par_iter().map(nearest).collect()
+        } else {
+            (0..n).map(nearest).collect()
+        };
+        Problem {
+            p,
+            depots: depots.to_vec(),
+            targets,
+            near,
+            endurance,
+        }
+    }
+
+    /// The giant TSP tour through the first launch point and every target (the launch point
+    /// left out), solved with the GA budget of [`giant_budget`]; if the TSP solver refuses,
+    /// the targets in index order.
+    fn giant_tour(&self, opts: &MinMaxOptions) -> Vec<usize> {
+        let mut giant_nodes = vec![self.depots[0]];
+        giant_nodes.extend(&self.targets);
+        let gm = self.p.sub(&giant_nodes);
+        let (population, generations) = giant_budget(giant_nodes.len());
+        let tsp = TspOptions {
+            shape: Shape::Closed { depot: 0 },
+            // A safety net only: the generation cap bounds the work.
+            time_limit: opts.time_limit,
+            seed: opts.seed,
+            islands: 1,
+            parallel: false,
+            population,
+            max_generations: Some(generations),
+            stall_generations: Some(12),
+            ..TspOptions::default()
+        };
+        let giant = solve_tsp(&gm, &tsp)
+            .map(|t| t.order)
+            .unwrap_or_else(|_| (0..giant_nodes.len()).collect());
+        giant.iter().skip(1).map(|&i| giant_nodes[i]).collect()
+    }
+
+    /// Search `r` of [`search`]: its own ChaCha8 stream `(seed, r + 1)`, started from the
+    /// split of the giant tour (reversed for odd `r`), locally optimised.
+    fn start_run(&self, giant: &[usize], seed: u64, r: usize) -> Run<'a> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(r as u64 + 1);
         let mut s = if r % 2 == 1 {
-            let mut rev = g.clone();
+            let mut rev = giant.to_vec();
             rev.reverse();
-            prob.eval(prob.split(&rev))
+            self.eval(self.split(&rev))
         } else {
-            prob.eval(prob.split(&g))
+            self.eval(self.split(giant))
         };
-        prob.improve(&mut s, &mut rng, None);
+        self.improve(&mut s, &mut rng, None);
         let mut run = Run {
             rng,
-            search: prob.clone(),
+            search: self.clone(),
             cur: s.clone(),
             rec: s.clone(),
             bst: s.clone(),
             since: 0,
-            giant: g.clone(),
+            giant: giant.to_vec(),
         };
-        run.adopt(&s, minmax);
+        run.adopt(&s, self.endurance.is_none());
         run
-    };
+    }
+
+    /// The best solution of the searches (the first of equals).
+    fn best_of(&self, runs: &[Run<'_>]) -> Sol {
+        let mut b = &runs[0].bst;
+        for x in runs {
+            if better(&self.key(&x.bst.costs), &self.key(&b.costs)) {
+                b = &x.bst;
+            }
+        }
+        b.clone()
+    }
+
+    /// The search whose best solution is the worst (the last of equals).
+    fn worst_of(&self, runs: &[Run<'_>]) -> usize {
+        (0..runs.len())
+            .max_by(|&x, &y| {
+                let (kx, ky) = (self.key(&runs[x].bst.costs), self.key(&runs[y].bst.costs));
+                if better(&ky, &kx) {
+                    std::cmp::Ordering::Greater
+                } else if better(&kx, &ky) {
+                    std::cmp::Ordering::Less
+                } else {
+                    y.cmp(&x)
+                }
+            })
+            .unwrap_or(0)
+    }
+
+    /// The answer: each route with its launch point first, its costs under the main matrix
+    /// `m`, its energies under the search matrix (energy objective), and feasibility.
+    fn solution(&self, m: &Matrix, best: &Sol, iterations: u64) -> MinMaxSolution {
+        let tours: Vec<Vec<usize>> = best
+            .routes
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                std::iter::once(self.depots[k])
+                    .chain(r.iter().copied())
+                    .collect()
+            })
+            .collect();
+        let costs: Vec<f64> = tours.iter().map(|t| m.closed_cost(t)).collect();
+        let energies = self.endurance.as_ref().map(|_| {
+            tours
+                .iter()
+                .map(|t| self.p.closed_cost(t))
+                .collect::<Vec<f64>>()
+        });
+        let feasible = costs.iter().all(|c| c.is_finite())
+            && match (&energies, &self.endurance) {
+                (Some(e), Some(end)) => e.iter().zip(end).all(|(e, l)| *e <= *l),
+                _ => true,
+            };
+        MinMaxSolution {
+            max_cost: costs.iter().copied().fold(0.0, f64::max),
+            total_cost: costs.iter().sum(),
+            tours,
+            costs,
+            energies,
+            feasible,
+            iterations,
+        }
+    }
+}
+
+/// The synchronised searches: `opts.runs` searches started from the giant tour's split run
+/// [`MINMAX_EPOCH`] iterations at a time; after every epoch the best solution is updated and,
+/// every [`MIGRATE_EVERY`] epochs, the worst search restarts from it. Stops at the iteration
+/// cap, the stall limit or the `deadline`. Returns the best solution and the iterations run
+/// (summed over the searches).
+fn search(
+    prob: &Problem<'_>,
+    giant: &[usize],
+    opts: &MinMaxOptions,
+    started: Instant,
+    deadline: Instant,
+) -> (Sol, u64) {
+    let runs = opts.runs.max(1);
+    let minmax = prob.endurance.is_none();
+    let start = |r: usize| prob.start_run(giant, opts.seed, r);
     let mut states: Vec<Run<'_>> = if opts.parallel {
         (0..runs).into_par_iter().map(start).collect()
     } else {
         (0..runs).map(start).collect()
     };
-    let best_of = |st: &[Run<'_>]| {
-        let mut b = &st[0].bst;
-        for x in st {
-            if better(&prob.key(&x.bst.costs), &prob.key(&b.costs)) {
-                b = &x.bst;
-            }
-        }
-        b.clone()
-    };
-    let mut best = best_of(&states);
+    let mut best = prob.best_of(&states);
     let (mut iters, mut stall, mut epoch, mut total) = (0u64, 0u64, 0u64, 0u64);
-    let mut bar: Option<indicatif::ProgressBar> = None;
+    let mut bar = Progress::new(opts, started);
     loop {
         let out_of_time = Instant::now() >= deadline;
         let capped = opts.max_iterations.is_some_and(|c| iters >= c);
@@ -697,7 +800,7 @@ pub fn solve_minmax(
         let k = opts
             .max_iterations
             .map_or(MINMAX_EPOCH, |c| (c - iters).min(MINMAX_EPOCH));
-        let step = |run: &mut Run<'_>| run.epoch(&prob, minmax, k, deadline);
+        let step = |run: &mut Run<'_>| run.epoch(prob, minmax, k, deadline);
         let done: Vec<u64> = if opts.parallel {
             states.par_iter_mut().map(step).collect()
         } else {
@@ -706,7 +809,7 @@ pub fn solve_minmax(
         total += done.iter().sum::<u64>();
         iters += k;
         epoch += 1;
-        let b = best_of(&states);
+        let b = prob.best_of(&states);
         if better(&prob.key(&b.costs), &prob.key(&best.costs)) {
             best = b;
             stall = 0;
@@ -714,74 +817,61 @@ pub fn solve_minmax(
             stall += k;
         }
         if epoch.is_multiple_of(MIGRATE_EVERY) && runs > 1 {
-            let worst = (0..runs)
-                .max_by(|&x, &y| {
-                    let (kx, ky) = (
-                        prob.key(&states[x].bst.costs),
-                        prob.key(&states[y].bst.costs),
-                    );
-                    if better(&ky, &kx) {
-                        std::cmp::Ordering::Greater
-                    } else if better(&kx, &ky) {
-                        std::cmp::Ordering::Less
-                    } else {
-                        y.cmp(&x)
-                    }
-                })
-                .unwrap_or(0);
+            let worst = prob.worst_of(&states);
             states[worst].adopt(&best, minmax);
         }
-        if opts.progress {
-            let el = started.elapsed();
-            if bar.is_none() && el > Duration::from_millis(300) {
-                let pb = indicatif::ProgressBar::new(opts.time_limit.as_millis().max(1) as u64);
-                pb.set_style(
-                    indicatif::ProgressStyle::with_template(
-                        "{spinner} min-max [{bar:30}] {elapsed} {msg}",
-                    )
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-                );
-                bar = Some(pb);
-            }
-            if let Some(pb) = &bar {
-                pb.set_position(el.as_millis() as u64);
-                pb.set_message(format!(
-                    "iter {iters} · longest {:.2}",
-                    best.costs.iter().copied().fold(0.0, f64::max)
-                ));
-            }
+        bar.update(iters, &best);
+    }
+    bar.finish();
+    (best, total)
+}
+
+/// The optional progress bar of [`search`] on stderr, drawn once the search has lasted 300 ms.
+struct Progress {
+    on: bool,
+    started: Instant,
+    limit: Duration,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Progress {
+    fn new(opts: &MinMaxOptions, started: Instant) -> Self {
+        Progress {
+            on: opts.progress,
+            started,
+            limit: opts.time_limit,
+            bar: None,
         }
     }
-    if let Some(pb) = bar {
-        pb.finish_and_clear();
+
+    /// Shows the elapsed time, the iterations and the best longest tour.
+    fn update(&mut self, iters: u64, best: &Sol) {
+        if !self.on {
+            return;
+        }
+        let el = self.started.elapsed();
+        if self.bar.is_none() && el > Duration::from_millis(300) {
+            let pb = indicatif::ProgressBar::new(self.limit.as_millis().max(1) as u64);
+            pb.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{spinner} min-max [{bar:30}] {elapsed} {msg}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            self.bar = Some(pb);
+        }
+        if let Some(pb) = &self.bar {
+            pb.set_position(el.as_millis() as u64);
+            pb.set_message(format!(
+                "iter {iters} · longest {:.2}",
+                best.costs.iter().copied().fold(0.0, f64::max)
+            ));
+        }
     }
-    let tours: Vec<Vec<usize>> = best
-        .routes
-        .iter()
-        .enumerate()
-        .map(|(k, r)| {
-            std::iter::once(depots[k])
-                .chain(r.iter().copied())
-                .collect()
-        })
-        .collect();
-    let costs: Vec<f64> = tours.iter().map(|t| m.closed_cost(t)).collect();
-    let energies = prob
-        .endurance
-        .as_ref()
-        .map(|_| tours.iter().map(|t| p.closed_cost(t)).collect::<Vec<f64>>());
-    let feasible = costs.iter().all(|c| c.is_finite())
-        && match (&energies, &prob.endurance) {
-            (Some(e), Some(end)) => e.iter().zip(end).all(|(e, l)| *e <= *l),
-            _ => true,
-        };
-    Ok(MinMaxSolution {
-        max_cost: costs.iter().copied().fold(0.0, f64::max),
-        total_cost: costs.iter().sum(),
-        tours,
-        costs,
-        energies,
-        feasible,
-        iterations: total,
-    })
+
+    fn finish(self) {
+        if let Some(pb) = self.bar {
+            pb.finish_and_clear();
+        }
+    }
 }
