@@ -40,16 +40,41 @@ fn unit_step_converges_without_overshoot() {
     }
 }
 
+/// Overshoot of the under-damped second-order step response at damping ratio `zeta`:
+/// `exp(−π·ζ/√(1−ζ²))`.
+fn second_order_overshoot(zeta: f64) -> f64 {
+    (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
+}
+
+/// How far the discrete run may be from the continuous loop's overshoot, as a fraction of the
+/// step. The vehicle line moves `x` with the previous period's velocity (forward Euler at
+/// T = 0.01 s), a small delay that lowers the damping a little. Measured: 31.99 % against the
+/// analytic 30.50 %. A damping gain as small as kd = 0.1 (ζ ≈ 0.39, 26.5 %) is outside.
+const EQ4_OVERSHOOT_TOLERANCE: f64 = 0.02;
+
 #[test]
 fn literal_eq4_overshoots_by_about_thirty_percent() {
-    // Why the profile carries a damping gain: Eq. (4) with kd = 0 at the paper's τx, τv has
-    // ζ = ½·√(τx/τv) ≈ 0.354, i.e. an overshoot of exp(−πζ/√(1−ζ²)) ≈ 30 %.
+    // Why the profile carries a damping gain: Eq. (4) with kd = 0 at the paper's τx, τv closes
+    // the loop τv·τx·s² + τx·s + 1, of damping ratio ζ = ½·√(τx/τv) ≈ 0.354, i.e. an overshoot
+    // of exp(−πζ/√(1−ζ²)) ≈ 30.5 %. The run must show that overshoot, not just "some".
     let p = VehicleProfile {
         damping: 0.0,
         ..VehicleProfile::paper_fixed_wing()
     };
+    let zeta = 0.5 * (f64::from(p.tau_x) / f64::from(p.tau_v)).sqrt();
+    let want = second_order_overshoot(zeta);
+    assert!((want - 0.305).abs() < 0.001, "analytic overshoot {want}");
     let (max_x, end) = step_response(&p, 2000);
-    assert!(max_x > 1.25 && max_x < 1.35, "overshoot {max_x}");
+    let overshoot = f64::from(max_x) - 1.0;
+    println!(
+        "literal Eq. (4) step: overshoot {:.2} %, analytic {:.2} % (ζ = {zeta:.3})",
+        100.0 * overshoot,
+        100.0 * want
+    );
+    assert!(
+        (overshoot - want).abs() < EQ4_OVERSHOOT_TOLERANCE,
+        "overshoot {overshoot:.4}, analytic {want:.4} at ζ = {zeta:.3}"
+    );
     assert!((end - 1.0).abs() < 1e-3);
     assert!((critical_damping(0.25, 0.5) - (2.0 * 1.02 * 2f32.sqrt() - 1.0)).abs() < 1e-6);
 }

@@ -2,7 +2,8 @@
 //! fly it at the error budget's levels.
 //!
 //! Checks per map: every route keeps at least `et1` from every original obstacle (exact
-//! segment distances, 1 cm tolerance); every feasible target is visited exactly once; no
+//! segment distances, 1 cm tolerance), with `et1` computed by the test from the budget formula
+//! over its configuration's values (`plan_common::TestBudget`); every feasible target is visited exactly once; no
 //! unresolved conflict (re-checked on the timed tracks); every blob decodes; and
 //! `SORTIE_E2E_RUNS` (default 100) seeded simulated flights with GPS error (CEP 2 m), the
 //! paper's gust and the map error `e_map` have zero collisions and zero losses of separation.
@@ -21,7 +22,14 @@ use sortie_planner::schedule::Schedule;
 
 fn check_plan(map: &str, profile: &str) {
     let p = plan_map(map, 4, profile, 7);
-    let et1 = p.report.budget.et1_m;
+    // The buffer every route must keep, from the budget formula over the values the test's
+    // configuration sets (not the plan's report, which is checked against it).
+    let et1 = budget_for(map).et1();
+    assert!(
+        (p.report.budget.et1_m - et1).abs() < 1e-3,
+        "{map}: the plan buffers by et1 = {} m, the budget formula gives {et1} m",
+        p.report.budget.et1_m
+    );
     // Routes keep et1 from every original obstacle.
     for s in &p.schedules {
         let line: Vec<[f64; 2]> = s.waypoints.iter().map(|w| [w.pos[0], w.pos[1]]).collect();
@@ -98,7 +106,7 @@ fn check_plan(map: &str, profile: &str) {
             gps_cep_m: 2.0,
             gust_accel: 0.1,
             steady_wind: [0.0; 3],
-            e_map_m: p.budget.e_map_m,
+            e_map_m: budget_for(map).e_map(),
             separation_m: p.onboard_separation_m,
         },
     )

@@ -8,7 +8,11 @@
 //! energy, not the largest per-vehicle energy (moving targets onto fewer vehicles saves the
 //! trips out of and back into the base, and a min-max plan balances exactly that away).
 //! The solver's energies are matrix energies at `vmax` (the travel-time stage), the report's
-//! the flown profiles' (timed with the speed margins), so the comparison allows 2 %.
+//! the flown profiles' (timed with the speed margins).
+//!
+//! Measured on this plan (Leeds, 3 multirotors, seed 7): the time plan flies 165,324 J in
+//! total, the energy plan 104,518 J, 36.8 % less. The test asks for half that saving
+//! ([`ENERGY_SAVING`]), so an energy objective that does nothing (or little) fails it.
 
 mod plan_common;
 
@@ -16,6 +20,10 @@ use plan_common::*;
 use sortie_planner::plan::{self, Objective, Plan, PlanInputs};
 
 const MAP: &str = "leeds-campus.geojson";
+
+/// Least share of the time plan's total energy the energy plan must save: half the 36.8 %
+/// measured.
+const ENERGY_SAVING: f64 = 0.18;
 
 fn leeds(objective: Objective) -> Plan {
     let dir = temp_dir(&format!("objective-{objective:?}"));
@@ -52,9 +60,14 @@ fn time_and_energy_objectives_give_valid_plans_and_energy_wins_on_energy() {
     let json = serde_json::to_value(&energy.report).unwrap();
     assert_eq!(json["objective"], "energy");
     let (te, ee) = (time.report.total_energy_j, energy.report.total_energy_j);
+    eprintln!(
+        "total energy: time plan {te:.0} J, energy plan {ee:.0} J ({:.2} % less)",
+        100.0 * (1.0 - ee / te)
+    );
     assert!(
-        ee <= te * 1.02,
-        "energy plan {ee:.0} J in total, time plan {te:.0} J"
+        ee <= te * (1.0 - ENERGY_SAVING),
+        "energy plan {ee:.0} J in total, time plan {te:.0} J: less than {:.0} % saved",
+        100.0 * ENERGY_SAVING
     );
     // And the time plan wins on time.
     assert!(

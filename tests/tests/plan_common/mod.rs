@@ -68,18 +68,87 @@ pub fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
-/// The configuration used for a map. Prague Bubeneč and Kirchberg have streets narrower than
+/// The error budget a test plans with, written out in full into its configuration so that the
+/// test knows every term without asking the planner (the paper's values, Section 2.1, except
+/// `n_ph` on the narrow-street maps).
+#[derive(Debug, Clone, Copy)]
+pub struct TestBudget {
+    /// GPS error of the map's geo-referencing, m.
+    pub e_gps_ref_m: f64,
+    /// Multiplier on it, `Nph`.
+    pub n_ph: f64,
+    /// Vehicle GPS CEP, m.
+    pub e_gps_m: f64,
+    /// Multiplier on it, `Npo`.
+    pub n_po: f64,
+    /// Gust acceleration `a_w`, m/s².
+    pub wind_accel_mps2: f64,
+    /// Distance the gust acts over uncorrected `d`, m.
+    pub wind_distance_m: f64,
+    /// Speed of the gust exposure time `d / vmax`, m/s.
+    pub vmax_mps: f64,
+    /// Safety factor on the gust drift `S_w`.
+    pub wind_safety: f64,
+}
+
+impl TestBudget {
+    /// `e_map = e_gps_ref · Nph`, m.
+    pub fn e_map(&self) -> f64 {
+        self.e_gps_ref_m * self.n_ph
+    }
+
+    /// The obstacle buffer `et1 = e_map + e_pos + e_wind` with `e_pos = e_gps · Npo` and
+    /// `e_wind = S_w · ½ a_w (d / vmax)²` (docs/method.md, "Error budget"), computed here and
+    /// not read from the plan.
+    pub fn et1(&self) -> f64 {
+        let t = self.wind_distance_m / self.vmax_mps;
+        let e_pos = self.e_gps_m * self.n_po;
+        let e_wind = self.wind_safety * 0.5 * self.wind_accel_mps2 * t * t;
+        self.e_map() + e_pos + e_wind
+    }
+
+    /// The `[budget]` section of the configuration.
+    fn toml(&self) -> String {
+        format!(
+            "[budget]\ne_gps_ref_m = {:?}\nn_ph = {:?}\ne_gps_m = {:?}\nn_po = {:?}\n\
+             wind_accel_mps2 = {:?}\nwind_distance_m = {:?}\nvmax_mps = {:?}\nwind_safety = {:?}\n",
+            self.e_gps_ref_m,
+            self.n_ph,
+            self.e_gps_m,
+            self.n_po,
+            self.wind_accel_mps2,
+            self.wind_distance_m,
+            self.vmax_mps,
+            self.wind_safety
+        )
+    }
+}
+
+/// The budget a map is planned with. Prague Bubeneč and Kirchberg have streets narrower than
 /// twice the paper's 13.75 m buffer, which closes them; they are planned with a better
 /// geo-referenced map (`Nph` = 1 instead of 3: e_map = 2 m, et1 = 9.75 m). The position error
 /// stays the paper's (CEP 2 m × 2), which is what the simulation flies with.
-/// The solver budget is kept small so the tests stay fast.
+pub fn budget_for(map: &str) -> TestBudget {
+    let narrow = map.starts_with("prague") || map.starts_with("kirchberg");
+    TestBudget {
+        e_gps_ref_m: 2.0,
+        n_ph: if narrow { 1.0 } else { 3.0 },
+        e_gps_m: 2.0,
+        n_po: 2.0,
+        wind_accel_mps2: 0.1,
+        wind_distance_m: 50.0,
+        vmax_mps: 10.0,
+        wind_safety: 3.0,
+    }
+}
+
+/// The configuration used for a map: its [`budget_for`], and a small solver budget so the
+/// tests stay fast.
 pub fn config_for(map: &str, dir: &std::path::Path) -> PathBuf {
     let mut text = String::from(
         "[plan]\nsolver_iterations = 6\nimprove_rounds = 100\nregion_tsp_generations = 20\nnea_max_exchanges = 10\n",
     );
-    if map.starts_with("prague") || map.starts_with("kirchberg") {
-        text.push_str("[budget]\nn_ph = 1.0\n");
-    }
+    text.push_str(&budget_for(map).toml());
     let p = dir.join(format!("{map}.toml"));
     std::fs::write(&p, text).unwrap();
     p

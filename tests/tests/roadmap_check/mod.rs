@@ -20,6 +20,11 @@ fn d(p: P, q: P) -> f64 {
     (p[0] - q[0]).hypot(p[1] - q[1])
 }
 
+/// Distance from point `p` to segment `a`–`b`, metres.
+pub fn point_segment_distance(p: P, a: P, b: P) -> f64 {
+    pt_seg(p, a, b)
+}
+
 fn pt_seg(p: P, a: P, b: P) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
