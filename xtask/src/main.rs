@@ -6,7 +6,6 @@
 //!   `docs/benchmarks.md` (`cargo xtask bench list` lists them).
 //! * `firmware-test [--plan MAP | --blob FILE] [--seed N] [--timeout SECS]` — the firmware in
 //!   the loop (QEMU).
-//! * `fuzz [--time S] [--jobs J] [TARGET...]` — every fuzz target for a bounded time (nightly).
 //! * `panic-check [ELF]`, `size-check [ELF]` — the firmware ELF checks alone.
 
 use std::process::Command;
