@@ -21,7 +21,7 @@ pub fn lattice(m: &mut Mission, isolate_last: bool) {
             m.roadmap
                 .nodes
                 .push(RoadNode {
-                    pos: [i as f32 * 10.0, j as f32 * 10.0],
+                    pos: [i as f32 * 10.0, j as f32 * 10.0].into(),
                     clearance: 20.0,
                 })
                 .unwrap();
@@ -73,7 +73,7 @@ pub fn long_route() -> heapless::Vec<Waypoint, MAX_WAYPOINTS> {
             t += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() / 8.0;
         }
         r.push(Waypoint {
-            pos: p,
+            pos: p.into(),
             t,
             speed: 8.0,
             half_width: 10.0,
@@ -116,7 +116,7 @@ pub fn full() -> (Mission, Vec<Contingency>) {
         for k in 0..per {
             m.neighbour_points
                 .push(SchedulePoint {
-                    pos: [v as f32 * 20.0, k as f32 * 5.0, 30.0],
+                    pos: [v as f32 * 20.0, k as f32 * 5.0, 30.0].into(),
                     t: 1.0 + k as f32,
                 })
                 .unwrap();

@@ -27,8 +27,8 @@ fn reports(t: f32) -> Vec<NeighbourReport> {
     (1..16u8)
         .map(|v| NeighbourReport {
             vehicle: v,
-            pos: [v as f32 * 20.0, 200.0, 30.0],
-            vel: [0.0, -8.0, 0.0],
+            pos: [v as f32 * 20.0, 200.0, 30.0].into(),
+            vel: [0.0, -8.0, 0.0].into(),
             t,
         })
         .collect()
@@ -172,7 +172,7 @@ fn main() {
                 &mm.roadmap,
                 &mm.profile,
                 0,
-                [0.0; 2],
+                [0.0; 2].into(),
                 black_box(goal),
                 &mut path,
             );

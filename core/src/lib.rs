@@ -27,9 +27,9 @@ pub mod replan;
 pub mod route;
 pub mod separation;
 pub mod tracker;
-pub mod vec3;
 
 pub use autopilot::{
     Alarms, Autopilot, Command, FlightState, MarginLevel, NeighbourReport, StepInput, StepOutput,
 };
+pub use geometry::{Vec2, Vec3};
 pub use mission::{DecodeError, EncodeError, Mission};

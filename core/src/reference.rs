@@ -8,8 +8,8 @@
 //! planner's speeds are consistent). `d` is monotone for every `c` in `[0, 2]`.
 //! Before the first waypoint the reference waits there; after the last it stays there.
 
+use crate::geometry::{Vec3, ZERO3};
 use crate::mission::Waypoint;
-use crate::vec3;
 
 /// Where the reference is relative to the route.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,9 +28,9 @@ pub enum Phase {
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct RefPoint {
     /// Position, local ENU metres.
-    pub pos: [f32; 3],
+    pub pos: Vec3,
     /// Velocity, m/s.
-    pub vel: [f32; 3],
+    pub vel: Vec3,
     /// Phase along the route.
     pub phase: Phase,
 }
@@ -52,8 +52,8 @@ impl Reference {
     pub fn at(&mut self, route: &[Waypoint], t: f32) -> RefPoint {
         let (Some(first), Some(last)) = (route.first(), route.last()) else {
             return RefPoint {
-                pos: [0.0; 3],
-                vel: [0.0; 3],
+                pos: ZERO3,
+                vel: ZERO3,
                 phase: Phase::Before,
             };
         };
@@ -61,7 +61,7 @@ impl Reference {
         if t.is_nan() || t < first.t || route.len() == 1 {
             return RefPoint {
                 pos: first.pos,
-                vel: [0.0; 3],
+                vel: ZERO3,
                 phase: if route.len() == 1 && t >= first.t {
                     Phase::After
                 } else {
@@ -73,7 +73,7 @@ impl Reference {
             self.cursor = route.len() - 2;
             return RefPoint {
                 pos: last.pos,
-                vel: [0.0; 3],
+                vel: ZERO3,
                 phase: Phase::After,
             };
         }
@@ -89,7 +89,7 @@ impl Reference {
         let (Some(a), Some(b)) = (route.get(i), route.get(i + 1)) else {
             return RefPoint {
                 pos: last.pos,
-                vel: [0.0; 3],
+                vel: ZERO3,
                 phase: Phase::After,
             };
         };
@@ -103,19 +103,16 @@ impl Reference {
 }
 
 /// Position and velocity at time `t` on the leg `a → b` (`a.t ≤ t ≤ b.t`, `a.t < b.t`).
-pub fn leg_point(a: &Waypoint, b: &Waypoint, t: f32) -> ([f32; 3], [f32; 3]) {
+pub fn leg_point(a: &Waypoint, b: &Waypoint, t: f32) -> (Vec3, Vec3) {
     let dt = b.t - a.t;
-    let delta = vec3::sub(&b.pos, &a.pos);
-    let len = vec3::norm(&delta);
+    let delta = b.pos - a.pos;
+    let len = delta.norm();
     if dt <= 0.0 || len <= 1e-6 {
-        return (b.pos, [0.0; 3]);
+        return (b.pos, ZERO3);
     }
     let u = ((t - a.t) / dt).clamp(0.0, 1.0);
     let c = (a.speed * dt / len).clamp(0.0, 2.0);
     let frac = c * u + (1.0 - c) * u * u;
     let rate = (c + 2.0 * (1.0 - c) * u) / dt; // d(frac)/dt
-    (
-        vec3::add(&a.pos, &vec3::scale(&delta, frac)),
-        vec3::scale(&delta, rate),
-    )
+    (a.pos + delta * frac, delta * rate)
 }

@@ -4,15 +4,20 @@
 use heapless::Vec;
 
 use crate::config::{MAX_NODES, MAX_WAYPOINTS};
+use crate::geometry::{Vec2, Vec3, ZERO2, clampf};
 use crate::mission::{Mission, Waypoint};
 use crate::route::{RouteError, RoutePlanner};
-use crate::vec3;
 
 /// A route in the core's fixed capacity.
 pub type Route = Vec<Waypoint, MAX_WAYPOINTS>;
 
 /// Positions closer than this are one point (m).
 const SAME_POINT: f32 = 0.5;
+
+/// `p`'s horizontal position at height `z`.
+fn at_height(p: &Vec3, z: f32) -> Vec3 {
+    Vec3::new(p.x, p.y, z)
+}
 
 /// Reverses a timed route in place: the circuit flown backwards over the same time span.
 /// Waypoint `j` of the result is waypoint `n−1−j` of the input at time `t₀ + t_end − t`, and the
@@ -48,13 +53,13 @@ fn rotate_left(route: &mut Route, k: usize) {
 
 /// The cruise speed for onboard-planned legs: 70 % of vmax, at least vmin.
 pub fn cruise_speed(m: &Mission) -> f32 {
-    vec3::clampf(0.7 * m.profile.vmax, m.profile.vmin, m.profile.vmax)
+    clampf(0.7 * m.profile.vmax, m.profile.vmin, m.profile.vmax)
 }
 
 /// Re-orders a contingency route (relative times) to start at its waypoint nearest to `pos`,
 /// with times from 0 there. A closed circuit (first and last waypoint within 0.5 m) is rotated
 /// so that no part of it is skipped; an open one is flown from the nearest waypoint on.
-pub fn rotate_to_nearest(route: &mut Route, pos: &[f32; 3]) -> Result<(), RouteError> {
+pub fn rotate_to_nearest(route: &mut Route, pos: &Vec3) -> Result<(), RouteError> {
     let n = route.len();
     if n < 2 {
         return Err(RouteError::Unreachable);
@@ -62,7 +67,7 @@ pub fn rotate_to_nearest(route: &mut Route, pos: &[f32; 3]) -> Result<(), RouteE
     let mut j = 0usize;
     let mut best = f32::INFINITY;
     for (i, w) in route.iter().enumerate() {
-        let d = vec3::dist(&w.pos, pos);
+        let d = (w.pos - pos).norm();
         if d < best {
             best = d;
             j = i;
@@ -71,7 +76,7 @@ pub fn rotate_to_nearest(route: &mut Route, pos: &[f32; 3]) -> Result<(), RouteE
     let (Some(first), Some(last)) = (route.first().copied(), route.last().copied()) else {
         return Err(RouteError::Unreachable);
     };
-    let closed = vec3::dist(&first.pos, &last.pos) <= SAME_POINT;
+    let closed = (first.pos - last.pos).norm() <= SAME_POINT;
     let tj = route.get(j).map_or(0.0, |w| w.t);
     if closed && j < n - 1 {
         let period = last.t - first.t;
@@ -104,13 +109,13 @@ pub fn rotate_to_nearest(route: &mut Route, pos: &[f32; 3]) -> Result<(), RouteE
 /// blob has no roadmap; [`prefix_transit`] routes the transit along the roadmap.
 pub fn retime_contingency(
     route: &mut Route,
-    pos: &[f32; 3],
+    pos: &Vec3,
     t: f32,
     speed: f32,
     transit_half_width: f32,
 ) -> Result<(), RouteError> {
     rotate_to_nearest(route, pos)?;
-    let d = route.first().map_or(0.0, |w| vec3::dist(&w.pos, pos));
+    let d = route.first().map_or(0.0, |w| (w.pos - pos).norm());
     let lead = if speed > 0.0 { d / speed } else { 0.0 };
     for w in route.iter_mut() {
         w.t += t + lead;
@@ -136,11 +141,11 @@ pub fn retime_contingency(
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Departure {
     /// Current position estimate.
-    pub pos: [f32; 3],
+    pub pos: Vec3,
     /// End waypoint of the current leg.
     pub ahead: Waypoint,
     /// Current leg direction (EN).
-    pub heading: [f32; 2],
+    pub heading: Vec2,
     /// Current leg half-width.
     pub half_width: f32,
     /// Transit altitude.
@@ -165,7 +170,7 @@ pub fn prefix_transit(
     let extra = m.budget.e_pos + m.budget.e_wind;
     let mut path: Vec<u16, MAX_NODES> = Vec::new();
     let via_roadmap = !m.roadmap.nodes.is_empty()
-        && vec3::dist(&dep.ahead.pos, &first.pos) > SAME_POINT
+        && (dep.ahead.pos - first.pos).norm() > SAME_POINT
         && match (
             nearest_node_ahead(m, &dep.ahead.pos, dep.heading),
             nearest_node(m, &first.pos),
@@ -175,9 +180,9 @@ pub fn prefix_transit(
                     .roadmap
                     .nodes
                     .get(usize::from(start))
-                    .map_or([0.0; 2], |n| n.pos);
-                let hop = [sp[0] - dep.ahead.pos[0], sp[1] - dep.ahead.pos[1]];
-                let heading = if libm::hypotf(hop[0], hop[1]) > SAME_POINT {
+                    .map_or(ZERO2, |n| n.pos);
+                let hop = sp - dep.ahead.pos.xy();
+                let heading = if libm::hypotf(hop.x, hop.y) > SAME_POINT {
                     hop
                 } else {
                     dep.heading
@@ -191,14 +196,15 @@ pub fn prefix_transit(
     let road = &m.roadmap;
     let route = &mut m.route;
     // Transit points are appended after the contingency, then rotated to the front.
-    let mut last: Option<(f32, [f32; 3])> = None;
-    let mut push = |route: &mut Route, p: [f32; 3], hw: f32| -> Result<(), RouteError> {
+    let mut last: Option<(f32, Vec3)> = None;
+    let mut push = |route: &mut Route, p: Vec3, hw: f32| -> Result<(), RouteError> {
         let tp = match last {
             Some((tl, pl)) => {
-                if vec3::dist(&pl, &p) <= SAME_POINT {
+                let d = (pl - p).norm();
+                if d <= SAME_POINT {
                     return Ok(());
                 }
-                tl + vec3::dist(&pl, &p) / speed
+                tl + d / speed
             }
             None => t,
         };
@@ -213,12 +219,8 @@ pub fn prefix_transit(
         last = Some((tp, p));
         Ok(())
     };
-    push(route, [dep.pos[0], dep.pos[1], dep.z], dep.half_width)?;
-    push(
-        route,
-        [dep.ahead.pos[0], dep.ahead.pos[1], dep.z],
-        dep.half_width,
-    )?;
+    push(route, at_height(&dep.pos, dep.z), dep.half_width)?;
+    push(route, at_height(&dep.ahead.pos, dep.z), dep.half_width)?;
     let mut nodes = 0u16;
     if via_roadmap {
         for (k, &n) in path.iter().enumerate() {
@@ -234,19 +236,19 @@ pub fn prefix_transit(
                         .find(|e| (e.a == n && e.b == b) || (e.b == n && e.a == b))
                 })
                 .map_or(node.clearance + extra, |e| e.clearance + extra);
-            push(route, [node.pos[0], node.pos[1], dep.z], hw)?;
+            push(route, node.pos.push(dep.z), hw)?;
             nodes = nodes.saturating_add(1);
         }
     }
     let (tl, pl) = last.ok_or(RouteError::Unreachable)?;
-    let arrive = tl + vec3::dist(&pl, &first.pos) / speed;
+    let arrive = tl + (pl - first.pos).norm() / speed;
     if let Some(head) = route.get_mut(..n0) {
         for w in head.iter_mut() {
             w.t += arrive;
         }
     }
     // Drop a transit end that coincides with the route's first waypoint.
-    if route.len() > n0 + 1 && vec3::dist(&pl, &first.pos) <= SAME_POINT {
+    if route.len() > n0 + 1 && (pl - first.pos).norm() <= SAME_POINT {
         route.truncate(route.len() - 1);
     }
     rotate_left(route, n0);
@@ -256,18 +258,18 @@ pub fn prefix_transit(
 /// The roadmap node nearest (horizontally) to `p` that is not behind a vehicle moving along
 /// `heading` (so leaving the route never starts with a U-turn); the nearest of all if every
 /// node is behind or `heading` is zero.
-pub fn nearest_node_ahead(m: &Mission, p: &[f32; 3], heading: [f32; 2]) -> Option<u16> {
-    let hn = libm::hypotf(heading[0], heading[1]);
+pub fn nearest_node_ahead(m: &Mission, p: &Vec3, heading: Vec2) -> Option<u16> {
+    let hn = libm::hypotf(heading.x, heading.y);
     if hn <= 1e-6 {
         return nearest_node(m, p);
     }
     let mut best: Option<(f32, u16)> = None;
     for (i, n) in m.roadmap.nodes.iter().enumerate() {
-        let (dx, dy) = (n.pos[0] - p[0], n.pos[1] - p[1]);
-        if (dx * heading[0] + dy * heading[1]) / hn < -SAME_POINT {
+        let dp = n.pos - p.xy();
+        if dp.dot(&heading) / hn < -SAME_POINT {
             continue;
         }
-        let d = libm::hypotf(dx, dy);
+        let d = libm::hypotf(dp.x, dp.y);
         if best.is_none_or(|(b, _)| d < b) {
             best = Some((d, u16::try_from(i).unwrap_or(u16::MAX)));
         }
@@ -276,10 +278,11 @@ pub fn nearest_node_ahead(m: &Mission, p: &[f32; 3], heading: [f32; 2]) -> Optio
 }
 
 /// The roadmap node nearest (horizontally) to `p`.
-pub fn nearest_node(m: &Mission, p: &[f32; 3]) -> Option<u16> {
+pub fn nearest_node(m: &Mission, p: &Vec3) -> Option<u16> {
     let mut best: Option<(f32, u16)> = None;
     for (i, n) in m.roadmap.nodes.iter().enumerate() {
-        let d = libm::hypotf(n.pos[0] - p[0], n.pos[1] - p[1]);
+        let dp = n.pos - p.xy();
+        let d = libm::hypotf(dp.x, dp.y);
         if best.is_none_or(|(b, _)| d < b) {
             best = Some((d, u16::try_from(i).unwrap_or(u16::MAX)));
         }
@@ -297,10 +300,10 @@ pub fn nearest_node(m: &Mission, p: &[f32; 3]) -> Option<u16> {
 pub fn return_to_base(
     m: &mut Mission,
     planner: &mut RoutePlanner,
-    pos: &[f32; 3],
+    pos: &Vec3,
     ahead: &Waypoint,
     current_half_width: f32,
-    heading: [f32; 2],
+    heading: Vec2,
     z: f32,
     t: f32,
 ) -> Result<(u16, f32), RouteError> {
@@ -309,9 +312,9 @@ pub fn return_to_base(
         .roadmap
         .nodes
         .get(usize::from(start))
-        .map_or([0.0; 2], |n| n.pos);
-    let hop = [sp[0] - ahead.pos[0], sp[1] - ahead.pos[1]];
-    let heading = if libm::hypotf(hop[0], hop[1]) > SAME_POINT {
+        .map_or(ZERO2, |n| n.pos);
+    let hop = sp - ahead.pos.xy();
+    let heading = if libm::hypotf(hop.x, hop.y) > SAME_POINT {
         hop
     } else {
         heading
@@ -333,10 +336,10 @@ pub fn return_to_base(
     let road = &m.roadmap;
     let route = &mut m.route;
     route.clear();
-    let push = |route: &mut Route, p: [f32; 3], hw: f32| -> Result<(), RouteError> {
+    let push = |route: &mut Route, p: Vec3, hw: f32| -> Result<(), RouteError> {
         let (t_next, close) = match route.last() {
             Some(last) => {
-                let d = vec3::dist(&last.pos, &p);
+                let d = (last.pos - p).norm();
                 (last.t + d / speed.max(0.1), d <= SAME_POINT)
             }
             None => (t, false),
@@ -356,8 +359,8 @@ pub fn return_to_base(
             })
             .map_err(|_| RouteError::PathTooLong)
     };
-    push(route, [pos[0], pos[1], z], current_half_width)?;
-    push(route, [ahead.pos[0], ahead.pos[1], z], current_half_width)?;
+    push(route, at_height(pos, z), current_half_width)?;
+    push(route, at_height(&ahead.pos, z), current_half_width)?;
     for (k, &n) in path.iter().enumerate() {
         let node = road
             .nodes
@@ -372,7 +375,7 @@ pub fn return_to_base(
                     .find(|e| (e.a == n && e.b == b) || (e.b == n && e.a == b))
             })
             .map_or(node.clearance + extra, |e| e.clearance + extra);
-        push(route, [node.pos[0], node.pos[1], z], hw)?;
+        push(route, node.pos.push(z), hw)?;
     }
     if route.len() < 2 {
         // Already at the base: a one-leg route onto it.

@@ -15,6 +15,7 @@ use heapless::Vec;
 use heapless::binary_heap::{BinaryHeap, Min};
 
 use crate::config::{MAX_EDGES, MAX_NODES};
+use crate::geometry::{Vec2, ZERO2};
 use crate::mission::{Roadmap, VehicleProfile};
 
 /// Directed-edge states.
@@ -109,26 +110,27 @@ fn tail_head(map: &Roadmap, s: u16) -> Option<(u16, u16)> {
     })
 }
 
-fn node_pos(map: &Roadmap, n: u16) -> [f32; 2] {
-    map.nodes.get(usize::from(n)).map_or([0.0; 2], |n| n.pos)
+fn node_pos(map: &Roadmap, n: u16) -> Vec2 {
+    map.nodes.get(usize::from(n)).map_or(ZERO2, |n| n.pos)
 }
 
 fn length(map: &Roadmap, s: u16) -> f32 {
     tail_head(map, s).map_or(f32::INFINITY, |(a, b)| {
-        let (p, q) = (node_pos(map, a), node_pos(map, b));
-        libm::hypotf(q[0] - p[0], q[1] - p[1])
+        let d = node_pos(map, b) - node_pos(map, a);
+        libm::hypotf(d.x, d.y)
     })
 }
 
 /// Angle at a node between the direction back along the arrival (`back`) and the departure
 /// direction (`out`): `π` straight through, `0` a U-turn. Zero-length vectors count as straight.
-fn turn_angle(back: [f32; 2], out: [f32; 2]) -> f32 {
-    let nb = libm::hypotf(back[0], back[1]);
-    let no = libm::hypotf(out[0], out[1]);
+fn turn_angle(back: Vec2, out: Vec2) -> f32 {
+    // `hypotf` rather than `norm`: overflow-safe, and the search's results stay bit-stable.
+    let nb = libm::hypotf(back.x, back.y);
+    let no = libm::hypotf(out.x, out.y);
     if nb <= 1e-6 || no <= 1e-6 {
         return core::f32::consts::PI;
     }
-    let c = ((back[0] * out[0] + back[1] * out[1]) / (nb * no)).clamp(-1.0, 1.0);
+    let c = (back.dot(&out) / (nb * no)).clamp(-1.0, 1.0);
     libm::acosf(c)
 }
 
@@ -287,7 +289,7 @@ impl RoutePlanner {
         map: &Roadmap,
         profile: &VehicleProfile,
         start: u16,
-        heading: [f32; 2],
+        heading: Vec2,
         goal: u16,
         path: &mut Vec<u16, N>,
     ) -> Result<f32, RouteError> {
@@ -315,7 +317,7 @@ impl RoutePlanner {
         self.settled = [0; MAX_STATES / 32];
         self.heap.clear();
 
-        let back = [-heading[0], -heading[1]];
+        let back = -heading;
         let start_clear = map
             .nodes
             .get(usize::from(start))
@@ -327,8 +329,7 @@ impl RoutePlanner {
             let Some((_, h)) = tail_head(map, s) else {
                 continue;
             };
-            let (p, q) = (node_pos(map, start), node_pos(map, h));
-            let alpha = turn_angle(back, [q[0] - p[0], q[1] - p[1]]);
+            let alpha = turn_angle(back, node_pos(map, h) - node_pos(map, start));
             if start_clear >= et2(alpha, profile) {
                 self.relax(s, length(map, s), NONE);
             }
@@ -351,7 +352,7 @@ impl RoutePlanner {
                 .copied()
                 .unwrap_or(f32::INFINITY);
             let (pt, ph) = (node_pos(map, tail), node_pos(map, head));
-            let back = [pt[0] - ph[0], pt[1] - ph[1]];
+            let back = pt - ph;
             let clear = map
                 .nodes
                 .get(usize::from(head))
@@ -366,8 +367,7 @@ impl RoutePlanner {
                 let Some((_, w)) = tail_head(map, o) else {
                     continue;
                 };
-                let pw = node_pos(map, w);
-                let alpha = turn_angle(back, [pw[0] - ph[0], pw[1] - ph[1]]);
+                let alpha = turn_angle(back, node_pos(map, w) - ph);
                 if clear >= et2(alpha, profile) {
                     self.relax(o, d + length(map, o), s);
                 }

@@ -6,8 +6,8 @@
 //! constant velocity too. The closest approach over `[0, horizon]` has a closed form.
 
 use crate::autopilot::NeighbourReport;
+use crate::geometry::{Vec3, ZERO3, clampf, is_finite3};
 use crate::mission::{Mission, SchedulePoint};
-use crate::vec3;
 
 /// The closest predicted approach to any neighbour.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,33 +22,33 @@ pub struct Approach {
 }
 
 /// Minimum over `τ ∈ [0, h]` of `|r + w·τ|`, and the `τ` where it occurs.
-pub fn closest_approach(r: &[f32; 3], w: &[f32; 3], h: f32) -> (f32, f32) {
-    let ww = vec3::dot(w, w);
+pub fn closest_approach(r: &Vec3, w: &Vec3, h: f32) -> (f32, f32) {
+    let ww = w.dot(w);
     let tau = if ww > 1e-9 {
-        vec3::clampf(-vec3::dot(r, w) / ww, 0.0, h.max(0.0))
+        clampf(-r.dot(w) / ww, 0.0, h.max(0.0))
     } else {
         0.0
     };
-    (vec3::norm(&vec3::add(r, &vec3::scale(w, tau))), tau)
+    ((r + w * tau).norm(), tau)
 }
 
 /// Position and velocity on a compact schedule at time `t` (held at its ends).
-pub fn on_schedule(points: &[SchedulePoint], t: f32) -> Option<([f32; 3], [f32; 3])> {
+pub fn on_schedule(points: &[SchedulePoint], t: f32) -> Option<(Vec3, Vec3)> {
     let first = points.first()?;
     let last = points.last()?;
     if t <= first.t {
-        return Some((first.pos, [0.0; 3]));
+        return Some((first.pos, ZERO3));
     }
     if t >= last.t {
-        return Some((last.pos, [0.0; 3]));
+        return Some((last.pos, ZERO3));
     }
     // Binary search for the segment (schedules are short; this is O(log n)).
     let i = points.partition_point(|p| p.t <= t).saturating_sub(1);
     let a = points.get(i)?;
     let b = points.get(i + 1)?;
     let dt = b.t - a.t;
-    let vel = vec3::scale(&vec3::sub(&b.pos, &a.pos), 1.0 / dt);
-    Some((vec3::add(&a.pos, &vec3::scale(&vel, t - a.t)), vel))
+    let vel = (b.pos - a.pos) * (1.0 / dt);
+    Some((a.pos + vel * (t - a.t), vel))
 }
 
 /// The closest predicted approach to any neighbour not in `lost` (bitmask of vehicle ids),
@@ -57,16 +57,16 @@ pub fn predict(
     m: &Mission,
     reports: &[NeighbourReport],
     lost: u16,
-    pos: &[f32; 3],
-    vel: &[f32; 3],
+    pos: &Vec3,
+    vel: &Vec3,
     t: f32,
 ) -> Option<Approach> {
     let horizon = m.failsafe.horizon;
     let stale = m.failsafe.lost_link_timeout;
     let mut best: Option<Approach> = None;
-    let mut consider = |vehicle: u8, npos: [f32; 3], nvel: [f32; 3]| {
-        let r = vec3::sub(&npos, pos);
-        let w = vec3::sub(&nvel, vel);
+    let mut consider = |vehicle: u8, npos: Vec3, nvel: Vec3| {
+        let r = npos - pos;
+        let w = nvel - vel;
         let (distance, after) = closest_approach(&r, &w, horizon);
         if best.is_none_or(|b| distance < b.distance) {
             best = Some(Approach {
@@ -83,15 +83,11 @@ pub fn predict(
         if rep.vehicle == m.vehicle_id || lost & bit != 0 || !(0.0..=stale).contains(&age) {
             continue;
         }
-        if !rep.pos.iter().chain(rep.vel.iter()).all(|x| x.is_finite()) {
+        if !(is_finite3(&rep.pos) && is_finite3(&rep.vel)) {
             continue;
         }
         reported |= bit;
-        consider(
-            rep.vehicle,
-            vec3::add(&rep.pos, &vec3::scale(&rep.vel, age)),
-            rep.vel,
-        );
+        consider(rep.vehicle, rep.pos + rep.vel * age, rep.vel);
     }
     for s in &m.neighbours {
         let bit = 1u16.checked_shl(u32::from(s.vehicle)).unwrap_or(0);
@@ -116,13 +112,21 @@ mod tests {
     #[test]
     fn head_on_closest_approach() {
         // 100 m apart, closing at 20 m/s, 1 m lateral offset: meet after 5 s at 1 m.
-        let (d, tau) = closest_approach(&[100.0, 1.0, 0.0], &[-20.0, 0.0, 0.0], 10.0);
+        let (d, tau) = closest_approach(
+            &Vec3::new(100.0, 1.0, 0.0),
+            &Vec3::new(-20.0, 0.0, 0.0),
+            10.0,
+        );
         assert!((d - 1.0).abs() < 1e-4 && (tau - 5.0).abs() < 1e-4);
         // Beyond the horizon: the closest point within it.
-        let (d, tau) = closest_approach(&[100.0, 0.0, 0.0], &[-20.0, 0.0, 0.0], 2.0);
+        let (d, tau) = closest_approach(
+            &Vec3::new(100.0, 0.0, 0.0),
+            &Vec3::new(-20.0, 0.0, 0.0),
+            2.0,
+        );
         assert!((d - 60.0).abs() < 1e-3 && tau == 2.0);
         // Separating: now is the closest.
-        let (d, tau) = closest_approach(&[10.0, 0.0, 0.0], &[5.0, 0.0, 0.0], 5.0);
+        let (d, tau) = closest_approach(&Vec3::new(10.0, 0.0, 0.0), &Vec3::new(5.0, 0.0, 0.0), 5.0);
         assert!((d - 10.0).abs() < 1e-6 && tau == 0.0);
     }
 }

@@ -14,8 +14,8 @@
 //! `kd = 2·√(τv/τx) − 1` ([`critical_damping`], ≈ 1.83 there). `kd` is a profile field, so the
 //! literal Eq. (4) stays one setting away.
 
+use crate::geometry::{Vec3, ZERO3};
 use crate::mission::VehicleProfile;
-use crate::vec3;
 
 /// The damping gain `kd` that makes the continuous loop critically damped (`ζ = 1`), plus 2 % so
 /// the discrete loop at `T ≪ τv` keeps real poles.
@@ -53,29 +53,23 @@ impl Tracker {
 
     /// Velocity command from the reference (`x_ref`, `v_ref`) and the estimate (`x̂`, `v̂`),
     /// limited in magnitude to `limit`.
-    pub fn command(
-        &self,
-        x_ref: &[f32; 3],
-        v_ref: &[f32; 3],
-        x_hat: &[f32; 3],
-        v_hat: &[f32; 3],
-    ) -> [f32; 3] {
-        let ff = if self.feed_forward { *v_ref } else { [0.0; 3] };
-        let e = vec3::sub(x_ref, x_hat);
-        let damp = vec3::scale(&vec3::sub(&ff, v_hat), self.kd);
-        let u = vec3::add(&vec3::add(&ff, &vec3::scale(&e, self.kp)), &damp);
+    pub fn command(&self, x_ref: &Vec3, v_ref: &Vec3, x_hat: &Vec3, v_hat: &Vec3) -> Vec3 {
+        let ff = if self.feed_forward { *v_ref } else { ZERO3 };
+        let e = x_ref - x_hat;
+        let damp = (ff - v_hat) * self.kd;
+        let u = (ff + e * self.kp) + damp;
         limit_norm(u, self.limit)
     }
 }
 
 /// Scales `u` down to magnitude `limit` if it is longer (a non-finite `u` becomes zero).
-pub fn limit_norm(u: [f32; 3], limit: f32) -> [f32; 3] {
-    let n = vec3::norm(&u);
+pub fn limit_norm(u: Vec3, limit: f32) -> Vec3 {
+    let n = u.norm();
     if !n.is_finite() {
-        return [0.0; 3];
+        return ZERO3;
     }
     if n > limit && n > 0.0 {
-        vec3::scale(&u, limit / n)
+        u * (limit / n)
     } else {
         u
     }
@@ -87,9 +81,9 @@ pub fn limit_norm(u: [f32; 3], limit: f32) -> [f32; 3] {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Eq4Vehicle {
     /// Position, m.
-    pub x: [f32; 3],
+    pub x: Vec3,
     /// Velocity, m/s.
-    pub v: [f32; 3],
+    pub v: Vec3,
     /// Velocity time constant τv, s.
     pub tau_v: f32,
     /// Period T, s.
@@ -98,20 +92,20 @@ pub struct Eq4Vehicle {
 
 impl Eq4Vehicle {
     /// A vehicle at rest at `x`.
-    pub fn new(x: [f32; 3], p: &VehicleProfile) -> Self {
+    pub fn new(x: Vec3, p: &VehicleProfile) -> Self {
         Self {
             x,
-            v: [0.0; 3],
+            v: ZERO3,
             tau_v: p.tau_v,
             period: p.period,
         }
     }
 
     /// One period under velocity command `u`.
-    pub fn step(&mut self, u: &[f32; 3]) {
-        let x = vec3::add(&self.x, &vec3::scale(&self.v, self.period));
-        let dv = vec3::scale(&vec3::sub(u, &self.v), self.period / self.tau_v);
-        self.v = vec3::add(&self.v, &dv);
+    pub fn step(&mut self, u: &Vec3) {
+        let x = self.x + self.v * self.period;
+        let dv = (u - self.v) * (self.period / self.tau_v);
+        self.v += dv;
         self.x = x;
     }
 }

@@ -2,7 +2,7 @@
 mod common;
 
 use sortie_core::tracker::Eq4Vehicle;
-use sortie_core::{Autopilot, FlightState, StepInput, mission};
+use sortie_core::{Autopilot, FlightState, StepInput, Vec3, mission};
 
 #[test]
 fn preflight_follow_done_on_square() {
@@ -39,7 +39,7 @@ fn corrupt_blob_is_rejected_at_preflight() {
     buf[n / 2] ^= 0x40;
     let mut ap = Autopilot::from_blob(&buf[..n]);
     assert_eq!(ap.state(), FlightState::Rejected);
-    let out = ap.step(&StepInput::new(5.0, [0.0; 3], [0.0; 3]));
-    assert_eq!(out.velocity_setpoint, [0.0; 3]);
+    let out = ap.step(&StepInput::new(5.0, Vec3::zeros(), Vec3::zeros()));
+    assert_eq!(out.velocity_setpoint, Vec3::zeros());
     assert!(out.alarms.blob_rejected);
 }

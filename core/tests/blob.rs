@@ -403,7 +403,7 @@ fn arb_mission() -> impl Strategy<Value = (Mission, Vec<Contingency>)> {
                 }
                 m.route
                     .push(Waypoint {
-                        pos: q,
+                        pos: q.into(),
                         t,
                         speed: dt.min(10.0),
                         half_width: 1.0 + dt,
@@ -417,7 +417,7 @@ fn arb_mission() -> impl Strategy<Value = (Mission, Vec<Contingency>)> {
                 m.roadmap
                     .nodes
                     .push(sortie_core::mission::RoadNode {
-                        pos: [*x, *y],
+                        pos: [*x, *y].into(),
                         clearance: *c,
                     })
                     .unwrap();

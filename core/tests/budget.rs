@@ -1,7 +1,7 @@
 //! The RAM budget of the core: decoded mission at full capacity plus all core state.
-use sortie_core::Autopilot;
 use sortie_core::mission::Mission;
 use sortie_core::route::RoutePlanner;
+use sortie_core::{Autopilot, Vec3};
 
 /// Target from issue 2: decoded mission + core state within 160 KiB (STM32F4-class, 192 KiB).
 const BUDGET: usize = 160 * 1024;
@@ -25,11 +25,19 @@ static SLOT: std::sync::Mutex<Autopilot> = std::sync::Mutex::new(Autopilot::empt
 #[test]
 fn empty_autopilot_is_const_and_idle() {
     let mut guard = SLOT.lock().unwrap();
-    let out = guard.step(&sortie_core::StepInput::new(0.5, [0.0; 3], [0.0; 3]));
-    assert_eq!(out.velocity_setpoint, [0.0; 3]);
+    let out = guard.step(&sortie_core::StepInput::new(
+        0.5,
+        Vec3::zeros(),
+        Vec3::zeros(),
+    ));
+    assert_eq!(out.velocity_setpoint, Vec3::zeros());
     drop(guard);
     static EMPTY: Autopilot = Autopilot::empty();
     let mut ap = EMPTY.clone();
-    let out = ap.step(&sortie_core::StepInput::new(1.0, [0.0; 3], [0.0; 3]));
-    assert_eq!(out.velocity_setpoint, [0.0; 3]);
+    let out = ap.step(&sortie_core::StepInput::new(
+        1.0,
+        Vec3::zeros(),
+        Vec3::zeros(),
+    ));
+    assert_eq!(out.velocity_setpoint, Vec3::zeros());
 }

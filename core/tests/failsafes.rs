@@ -5,7 +5,7 @@ mod common;
 use sortie_core::events::EventKind;
 use sortie_core::mission::{FailsafeAction, Mission};
 use sortie_core::tracker::Eq4Vehicle;
-use sortie_core::{Autopilot, Command, FlightState, MarginLevel, NeighbourReport, StepInput};
+use sortie_core::{Autopilot, Command, FlightState, MarginLevel, NeighbourReport, StepInput, Vec3};
 
 use FlightState::*;
 
@@ -97,8 +97,8 @@ fn fly(
             if t >= t0 && t <= t1 {
                 reports.push(NeighbourReport {
                     vehicle: id,
-                    pos: p,
-                    vel: v,
+                    pos: p.into(),
+                    vel: v.into(),
                     t,
                 });
                 let d = ((p[0] - veh.x[0]).powi(2)
@@ -127,7 +127,7 @@ fn fly(
         }
         run.max_margin = run.max_margin.max(out.alarms.margin);
         veh.step(&out.velocity_setpoint);
-        run.track.push((t, veh.x));
+        run.track.push((t, veh.x.into()));
     }
     run.events = ap.events().map(|e| e.kind).collect();
     run.ap = ap;
@@ -290,7 +290,7 @@ fn neighbour_schedule_predicts_conflict_without_reports() {
         .iter_mut()
         .zip([(80.0, 7.0), (32.0, 13.0), (-16.0, 19.0)])
     {
-        p.pos = [50.0, y, 30.0];
+        p.pos = [50.0, y, 30.0].into();
         p.t = t;
     }
     let run = fly(&m, &[], &World::default(), 40.0);
@@ -350,7 +350,7 @@ fn contingency_transit_follows_the_roadmap() {
         let t = [0.0, 2.5][k];
         route
             .push(sortie_core::mission::Waypoint {
-                pos: [p[0], p[1], 30.0],
+                pos: [p[0], p[1], 30.0].into(),
                 t,
                 speed: 8.0,
                 half_width: 7.0,
@@ -483,9 +483,13 @@ fn rejected_blob_never_flies() {
         Some(sortie_core::DecodeError::BadCrc { .. })
     ));
     for k in 0..3000 {
-        let out = ap.step(&StepInput::new(k as f32 * 0.01, [0.0, 0.0, 30.0], [0.0; 3]));
+        let out = ap.step(&StepInput::new(
+            k as f32 * 0.01,
+            Vec3::new(0.0, 0.0, 30.0),
+            Vec3::zeros(),
+        ));
         assert_eq!(out.state, Rejected);
-        assert_eq!(out.velocity_setpoint, [0.0; 3]);
+        assert_eq!(out.velocity_setpoint, Vec3::zeros());
         assert!(out.alarms.blob_rejected);
     }
 }
@@ -503,7 +507,7 @@ fn line_mission(id: u8, east: bool) -> Mission {
     for (k, x) in [a, b].iter().enumerate() {
         m.route
             .push(sortie_core::mission::Waypoint {
-                pos: [*x, 0.0, 30.0],
+                pos: [*x, 0.0, 30.0].into(),
                 t: 1.0 + 25.0 * k as f32,
                 speed: 8.0,
                 half_width: 7.75,

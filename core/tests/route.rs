@@ -23,7 +23,7 @@ fn map(nodes: &[([f32; 2], f32)], edges: &[(u16, u16)]) -> Roadmap {
     for (p, c) in nodes {
         m.nodes
             .push(RoadNode {
-                pos: *p,
+                pos: (*p).into(),
                 clearance: *c,
             })
             .unwrap();
@@ -58,32 +58,32 @@ fn a_tight_sharp_turn_forces_a_detour() {
     let mut path: HVec<u16, 16> = HVec::new();
     let fw = VehicleProfile::paper_fixed_wing();
     let len = pl
-        .shortest_path(&m, &fw, 0, [0.0; 2], 2, &mut path)
+        .shortest_path(&m, &fw, 0, [0.0; 2].into(), 2, &mut path)
         .unwrap();
     assert_eq!(path.as_slice(), &[0, 3, 2]);
     assert!((len - 50.0).abs() < 1e-3, "{len}");
     // A hover-capable vehicle takes the short way.
     let mr = VehicleProfile::paper_multirotor();
     let len = pl
-        .shortest_path(&m, &mr, 0, [0.0; 2], 2, &mut path)
+        .shortest_path(&m, &mr, 0, [0.0; 2].into(), 2, &mut path)
         .unwrap();
     assert_eq!(path.as_slice(), &[0, 1, 2]);
     assert!((len - 2.0 * 450f32.sqrt()).abs() < 1e-3);
     // The arrival heading constrains the first turn too: arriving at S heading south, leaving
     // towards A or B turns by 45° / 53°; with 20 m of clearance that is fine, with 5 m it is not.
     assert!(
-        pl.shortest_path(&m, &fw, 0, [0.0, -1.0], 2, &mut path)
+        pl.shortest_path(&m, &fw, 0, [0.0, -1.0].into(), 2, &mut path)
             .is_ok()
     );
     let mut tight = m.clone();
     tight.nodes[0].clearance = 5.0;
     pl.build(&tight);
     assert_eq!(
-        pl.shortest_path(&tight, &fw, 0, [0.0, -1.0], 2, &mut path),
+        pl.shortest_path(&tight, &fw, 0, [0.0, -1.0].into(), 2, &mut path),
         Err(RouteError::Unreachable)
     );
     assert_eq!(
-        pl.shortest_path(&tight, &fw, 0, [0.0; 2], 9, &mut path),
+        pl.shortest_path(&tight, &fw, 0, [0.0; 2].into(), 9, &mut path),
         Err(RouteError::BadNode(9))
     );
 }
@@ -179,7 +179,7 @@ fn arb_map() -> impl Strategy<Value = Roadmap> {
             for ((x, y), c) in &nodes {
                 m.nodes
                     .push(RoadNode {
-                        pos: [*x as f32 * 10.0, *y as f32 * 10.0],
+                        pos: [*x as f32 * 10.0, *y as f32 * 10.0].into(),
                         clearance: *c,
                     })
                     .unwrap();
@@ -214,7 +214,7 @@ proptest! {
         let mut path: HVec<u16, 64> = HVec::new();
         for limit in [usize::MAX, 2] {
             pl.set_heap_limit(limit);
-            let got = pl.shortest_path(&m, &p, 0, heading, goal, &mut path);
+            let got = pl.shortest_path(&m, &p, 0, heading.into(), goal, &mut path);
             match (want, got) {
                 (None, Err(RouteError::Unreachable)) => {}
                 (Some(w), Ok(g)) => {

@@ -2,6 +2,7 @@
 //! vehicle line of Eq. (4).
 mod common;
 
+use sortie_core::Vec3;
 use sortie_core::geometry::segment_distance;
 use sortie_core::mission::VehicleProfile;
 use sortie_core::reference::Reference;
@@ -10,11 +11,11 @@ use sortie_core::tracker::{Eq4Vehicle, Tracker, critical_damping};
 /// Runs a step of size 1 m in x from rest; returns (max x, x at the end).
 fn step_response(p: &VehicleProfile, steps: usize) -> (f32, f32) {
     let tr = Tracker::new(p, false);
-    let mut v = Eq4Vehicle::new([0.0; 3], p);
-    let target = [1.0, 0.0, 0.0];
+    let mut v = Eq4Vehicle::new(Vec3::zeros(), p);
+    let target = Vec3::new(1.0, 0.0, 0.0);
     let mut max_x = f32::MIN;
     for _ in 0..steps {
-        let u = tr.command(&target, &[0.0; 3], &v.x, &v.v);
+        let u = tr.command(&target, &Vec3::zeros(), &v.x, &v.v);
         v.step(&u);
         max_x = max_x.max(v.x[0]);
     }
@@ -30,10 +31,10 @@ fn unit_step_converges_without_overshoot() {
     assert!((end - 1.0).abs() < 1e-3, "not converged after 10 s: {end}");
     // Monotone: every step moves towards the target.
     let tr = Tracker::new(&p, false);
-    let mut v = Eq4Vehicle::new([0.0; 3], &p);
+    let mut v = Eq4Vehicle::new(Vec3::zeros(), &p);
     let mut last = 0.0;
     for _ in 0..1000 {
-        let u = tr.command(&[1.0, 0.0, 0.0], &[0.0; 3], &v.x, &v.v);
+        let u = tr.command(&Vec3::new(1.0, 0.0, 0.0), &Vec3::zeros(), &v.x, &v.v);
         v.step(&u);
         assert!(v.x[0] >= last - 1e-7, "not monotone at x = {}", v.x[0]);
         last = v.x[0];
@@ -59,10 +60,10 @@ fn zero_steady_state_error_for_constant_reference() {
     let p = VehicleProfile::paper_fixed_wing();
     for ff in [false, true] {
         let tr = Tracker::new(&p, ff);
-        let target = [12.5, -7.0, 30.0];
-        let mut v = Eq4Vehicle::new([0.0, 0.0, 25.0], &p);
+        let target = Vec3::new(12.5, -7.0, 30.0);
+        let mut v = Eq4Vehicle::new(Vec3::new(0.0, 0.0, 25.0), &p);
         for _ in 0..2000 {
-            let u = tr.command(&target, &[0.0; 3], &v.x, &v.v);
+            let u = tr.command(&target, &Vec3::zeros(), &v.x, &v.v);
             v.step(&u);
         }
         for (k, want) in target.iter().enumerate() {
@@ -81,12 +82,12 @@ fn zero_steady_state_error_for_constant_velocity_reference() {
     // With feed-forward a reference moving at constant velocity is tracked with zero lag.
     let p = VehicleProfile::paper_fixed_wing();
     let tr = Tracker::new(&p, true);
-    let vel = [8.0, 0.0, 0.0];
-    let mut v = Eq4Vehicle::new([0.0; 3], &p);
+    let vel = Vec3::new(8.0, 0.0, 0.0);
+    let mut v = Eq4Vehicle::new(Vec3::zeros(), &p);
     let mut err = 0.0f32;
     for k in 0..3000 {
         let t = k as f32 * p.period;
-        let r = [vel[0] * t, 0.0, 0.0];
+        let r = Vec3::new(vel[0] * t, 0.0, 0.0);
         let u = tr.command(&r, &vel, &v.x, &v.v);
         v.step(&u);
         if k > 2500 {

@@ -145,7 +145,7 @@ fn fly(
                 p.time_boot_ms,
                 SYSTEM_ID,
                 AUTOPILOT_COMPONENT,
-                enu_to_ned(out.velocity_setpoint),
+                enu_to_ned(&out.velocity_setpoint),
             ),
         ));
         link.flush();

@@ -106,7 +106,7 @@ fn core_route(
     let mut out = heapless::Vec::new();
     for w in wps {
         let wp = Waypoint {
-            pos: [w.pos[0] as f32, w.pos[1] as f32, w.pos[2] as f32],
+            pos: sortie_core::Vec3::new(w.pos[0] as f32, w.pos[1] as f32, w.pos[2] as f32),
             t: (w.t - t0) as f32,
             speed: w.speed as f32,
             half_width: w.half_width as f32,
@@ -133,7 +133,7 @@ fn compact(s: &Schedule, budget: usize) -> Vec<SchedulePoint> {
         .map(|i| {
             let w = &s.waypoints[i];
             SchedulePoint {
-                pos: [w.pos[0] as f32, w.pos[1] as f32, w.pos[2] as f32],
+                pos: sortie_core::Vec3::new(w.pos[0] as f32, w.pos[1] as f32, w.pos[2] as f32),
                 t: w.t as f32,
             }
         })
@@ -187,7 +187,7 @@ fn onboard_roadmap(
         for &n in &cand {
             let node = &r.nodes[n as usize];
             let _ = out.nodes.push(RoadNode {
-                pos: [node.pos[0] as f32, node.pos[1] as f32],
+                pos: sortie_core::Vec2::new(node.pos[0] as f32, node.pos[1] as f32),
                 clearance: node.clearance as f32,
             });
         }

@@ -7,6 +7,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use sortie_core::Vec3;
 use sortie_core::autopilot::{Autopilot, NeighbourReport, StepInput};
 use sortie_core::mission::{Mission, VehicleProfile};
 use sortie_sim::scenario::{OPEN_FIELD_HALF_WIDTH, mission, timed_route};
@@ -82,8 +83,8 @@ fn core_only(m: &Mission, neighbours: usize) -> f64 {
     let reports: Vec<NeighbourReport> = (0..neighbours)
         .map(|i| NeighbourReport {
             vehicle: (i + 1) as u8,
-            pos: [0.0, 5000.0 + 100.0 * i as f32, 30.0],
-            vel: [0.0; 3],
+            pos: Vec3::new(0.0, 5000.0 + 100.0 * i as f32, 30.0),
+            vel: Vec3::zeros(),
             t: 0.0,
         })
         .collect();
@@ -94,15 +95,13 @@ fn core_only(m: &Mission, neighbours: usize) -> f64 {
     for _ in 0..repeats {
         let mut ap = Autopilot::new(m.clone());
         let mut x = m.route[0].pos;
-        let mut v = [0.0f32; 3];
+        let mut v = Vec3::zeros();
         for k in 0..steps {
             let mut input = StepInput::new(k as f32 * m.profile.period, x, v);
             input.neighbours = &reports;
             let out = ap.step(&input);
             v = out.velocity_setpoint;
-            for i in 0..3 {
-                x[i] += v[i] * m.profile.period;
-            }
+            x += v * m.profile.period;
         }
         black_box(x);
     }

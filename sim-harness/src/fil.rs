@@ -19,6 +19,7 @@
 use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
+use sortie_core::Vec3;
 use sortie_core::autopilot::{Autopilot, FlightState, StepInput};
 use sortie_core::mavlink::ned::{enu_to_ned, ned_to_enu};
 use sortie_core::mavlink::{
@@ -91,7 +92,7 @@ pub enum FilError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reply {
     /// Velocity setpoint, ENU m/s.
-    pub velocity_setpoint: [f32; 3],
+    pub velocity_setpoint: Vec3,
     /// The controller's state after the step.
     pub state: FlightState,
     /// Status lines sent in this period (firmware) or events logged (in process).
@@ -105,8 +106,8 @@ pub trait Controller {
         &mut self,
         step: u64,
         time_ms: u32,
-        position: [f32; 3],
-        velocity: [f32; 3],
+        position: Vec3,
+        velocity: Vec3,
     ) -> Result<Reply, FilError>;
 }
 
@@ -132,8 +133,8 @@ impl Controller for InProcess {
         &mut self,
         _step: u64,
         time_ms: u32,
-        position: [f32; 3],
-        velocity: [f32; 3],
+        position: Vec3,
+        velocity: Vec3,
     ) -> Result<Reply, FilError> {
         let mut input = StepInput::new(time_ms as f32 / 1000.0, position, velocity);
         input.blob = &self.blob;
@@ -219,8 +220,8 @@ impl<S: Read + Write> Controller for Firmware<S> {
         &mut self,
         step: u64,
         time_ms: u32,
-        position: [f32; 3],
-        velocity: [f32; 3],
+        position: Vec3,
+        velocity: Vec3,
     ) -> Result<Reply, FilError> {
         let mut out = Vec::with_capacity(64);
         if step.is_multiple_of(100) {
@@ -234,8 +235,8 @@ impl<S: Read + Write> Controller for Firmware<S> {
             });
             self.frame(&hb, &mut out);
         }
-        let [x, y, z] = enu_to_ned(position);
-        let [vx, vy, vz] = enu_to_ned(velocity);
+        let [x, y, z] = enu_to_ned(&position);
+        let [vx, vy, vz] = enu_to_ned(&velocity);
         let pos = Message::LocalPositionNed(LocalPositionNed {
             time_boot_ms: time_ms,
             x,
@@ -316,7 +317,7 @@ pub struct Flight {
     /// True position at the start of every control step, ENU m.
     pub track: Vec<V3>,
     /// Velocity setpoint of every step, ENU m/s.
-    pub setpoints: Vec<[f32; 3]>,
+    pub setpoints: Vec<Vec3>,
     /// Final state of the controller.
     pub final_state: FlightState,
     /// Steps flown (exchanges).
@@ -568,7 +569,7 @@ mod tests {
                     p.time_boot_ms,
                     1,
                     1,
-                    enu_to_ned(out.velocity_setpoint),
+                    enu_to_ned(&out.velocity_setpoint),
                 ),
             ));
             let mut bytes = Vec::new();

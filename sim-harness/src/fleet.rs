@@ -518,7 +518,7 @@ impl<'a> Flyer<'a> {
     fn sample<const TRACE: bool>(
         &mut self,
         t: f64,
-        reference: &[f32; 3],
+        reference: &sortie_core::Vec3,
         following: bool,
         skip: bool,
         world: &World,

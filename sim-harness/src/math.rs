@@ -40,16 +40,16 @@ pub fn norm_xy(a: V3) -> f64 {
     (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
-/// Widens an `f32` triple (the core's type) to the sim's `f64`.
+/// Widens the core's `f32` vector to the sim's `f64` triple.
 #[inline]
-pub fn from_f32(a: [f32; 3]) -> V3 {
-    [f64::from(a[0]), f64::from(a[1]), f64::from(a[2])]
+pub fn from_f32(a: sortie_core::Vec3) -> V3 {
+    [f64::from(a.x), f64::from(a.y), f64::from(a.z)]
 }
 
-/// Narrows to the core's `f32` (positions relative to the origin keep centimetres).
+/// Narrows to the core's `f32` vector (positions relative to the origin keep centimetres).
 #[inline]
-pub fn to_f32(a: V3) -> [f32; 3] {
-    [a[0] as f32, a[1] as f32, a[2] as f32]
+pub fn to_f32(a: V3) -> sortie_core::Vec3 {
+    sortie_core::Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
 }
 
 /// Squared distance from point `p` to segment `a`–`b` in the plane.

@@ -73,7 +73,7 @@ pub fn timed_route(
     let mut t = t0;
     let push = |out: &mut Vec<Waypoint>, pos: [f32; 3], t: f32, speed: f32| {
         out.push(Waypoint {
-            pos,
+            pos: pos.into(),
             t,
             speed,
             half_width,
@@ -121,7 +121,10 @@ pub fn timed_route(
             }
             t += 2.0 * (len - s1) / (vp + vb);
         }
-        if out.last().is_some_and(|w| w.pos == b) {
+        if out
+            .last()
+            .is_some_and(|w| w.pos == sortie_core::Vec3::from(b))
+        {
             continue; // d2 was zero: the cruise waypoint is the corner itself
         }
         push(&mut out, b, t, vb);

@@ -42,8 +42,8 @@ fn square_is_sampled_every_second_from_launch_to_landing() {
     let first = s[0];
     assert_eq!(first.t, 0.0);
     assert_eq!(first.state, "Follow");
-    for (got, want) in first.position.iter().zip(start) {
-        assert!((got - f64::from(want)).abs() < 1e-4);
+    for (got, want) in first.position.iter().zip(start.iter()) {
+        assert!((got - f64::from(*want)).abs() < 1e-4);
     }
     let last = s[s.len() - 1];
     assert_eq!(last.state, "Done");

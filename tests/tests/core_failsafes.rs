@@ -12,7 +12,7 @@ use sortie_core::mission::{
     AltitudeLayers, Contingency, ErrorBudget, FailsafeAction, Mission, RoadEdge, RoadNode,
     VehicleProfile, Waypoint,
 };
-use sortie_core::{Autopilot, Command, FlightState, NeighbourReport, StepInput};
+use sortie_core::{Autopilot, Command, FlightState, NeighbourReport, StepInput, Vec3};
 use sortie_sim::gps::{GpsConfig, GpsError};
 use sortie_sim::seed::vehicle_rng;
 use sortie_sim::vehicle::{VehicleLimits, VehicleState};
@@ -58,7 +58,7 @@ fn mission(on_breach: FailsafeAction) -> Mission {
     for (i, c) in pts.iter().enumerate() {
         let speed = if i % 2 == 0 { 5.0 } else { 10.0 };
         let w = Waypoint {
-            pos: [c[0], c[1], 30.0],
+            pos: Vec3::new(c[0], c[1], 30.0),
             t: 1.0 + i as f32 * 25.0 / 7.5,
             speed,
             half_width: 9.0,
@@ -76,7 +76,10 @@ fn mission(on_breach: FailsafeAction) -> Mission {
     ] {
         m.roadmap
             .nodes
-            .push(RoadNode { pos, clearance: c })
+            .push(RoadNode {
+                pos: pos.into(),
+                clearance: c,
+            })
             .unwrap();
     }
     for (a, b) in [(0, 1), (1, 2), (2, 3), (3, 0), (0, 4)] {
@@ -154,7 +157,7 @@ fn fly(m: &Mission, cont: &[Contingency], script: &Script, seed: u64, t_max: f64
     let mut rng = vehicle_rng(seed, 1);
     let mut gps = GpsError::new(&GpsConfig::default(), dt, &mut rng);
     let mut wind = WindState::new(&wind_cfg, dt, &mut rng);
-    let p0 = m.route[0].pos.map(f64::from);
+    let p0: [f64; 3] = m.route[0].pos.map(f64::from).into();
     let mut veh = VehicleState::new(p0, [0.0; 3], [1.0, 0.0, 0.0], &limits);
     let mut airborne = false;
     let mut ap = Autopilot::from_blob(blob);
@@ -205,8 +208,8 @@ fn fly(m: &Mission, cont: &[Contingency], script: &Script, seed: u64, t_max: f64
             ];
             reports.push(NeighbourReport {
                 vehicle: id,
-                pos: q.map(|x| x as f32),
-                vel: v.map(|x| x as f32),
+                pos: q.map(|x| x as f32).into(),
+                vel: v.map(|x| x as f32).into(),
                 t: t as f32,
             });
             let d = ((q[0] - veh.position[0]).powi(2)
@@ -217,8 +220,8 @@ fn fly(m: &Mission, cont: &[Contingency], script: &Script, seed: u64, t_max: f64
         }
         let input = StepInput {
             t: t as f32,
-            position: est.map(|x| x as f32),
-            velocity: ground.map(|x| x as f32),
+            position: est.map(|x| x as f32).into(),
+            velocity: ground.map(|x| x as f32).into(),
             fresh: !script.silent.is_some_and(|(a, b)| t >= a && t < b),
             command: script
                 .commands
@@ -253,7 +256,7 @@ fn fly(m: &Mission, cont: &[Contingency], script: &Script, seed: u64, t_max: f64
                 &limits,
             );
         }
-        veh.step(o.velocity_setpoint.map(f64::from), w, dt, &limits);
+        veh.step(o.velocity_setpoint.map(f64::from).into(), w, dt, &limits);
         let g = veh.ground_velocity(w);
         wind.step(&wind_cfg, t + dt, dt, g, &mut rng);
         gps.step(&mut rng);
@@ -474,7 +477,11 @@ fn rejected_blob_never_leaves_the_ground() {
     let mut ap = Autopilot::from_blob(&buf[..n]);
     assert_eq!(ap.state(), Rejected);
     for k in 0..2000 {
-        let o = ap.step(&StepInput::new(k as f32 * 0.01, [0.0, 0.0, 30.0], [0.0; 3]));
-        assert_eq!((o.state, o.velocity_setpoint), (Rejected, [0.0; 3]));
+        let o = ap.step(&StepInput::new(
+            k as f32 * 0.01,
+            Vec3::new(0.0, 0.0, 30.0),
+            Vec3::zeros(),
+        ));
+        assert_eq!((o.state, o.velocity_setpoint), (Rejected, Vec3::zeros()));
     }
 }

@@ -39,16 +39,24 @@ fn workspace_root() -> PathBuf {
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
+/// Cargo's target directory: `CARGO_TARGET_DIR` if set (relative to the workspace root), else
+/// `target/` in the workspace.
+fn target_dir() -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(d) => workspace_root().join(d),
+        None => workspace_root().join("target"),
+    }
+}
+
 fn out_dir() -> Result<PathBuf> {
-    let d = workspace_root().join("target").join("fil");
+    let d = target_dir().join("fil");
     std::fs::create_dir_all(&d).with_context(|| format!("creating {}", d.display()))?;
     Ok(d)
 }
 
 /// Path of the release firmware ELF.
 pub fn elf_path() -> PathBuf {
-    workspace_root()
-        .join("target")
+    target_dir()
         .join(MCU_TARGET)
         .join("firmware")
         .join("sortie-firmware")

@@ -3,17 +3,18 @@
 use super::io::{Alarms, Command};
 use super::{Autopilot, FallbackCause, FlightState, StepInput};
 use crate::events::EventKind;
+use crate::geometry::{Vec2, Vec3, ZERO2, clampf};
 use crate::mission::{self, FailsafeAction, Waypoint};
 use crate::reference::Reference;
-use crate::{replan, separation, vec3};
+use crate::{replan, separation};
 
 impl Autopilot {
     pub(super) fn command(
         &mut self,
         c: Command,
         input: &StepInput<'_>,
-        pos: &[f32; 3],
-        _vel: &[f32; 3],
+        pos: &Vec3,
+        _vel: &Vec3,
         alarms: &mut Alarms,
     ) {
         let t = input.t;
@@ -68,7 +69,7 @@ impl Autopilot {
         }
     }
 
-    pub(super) fn contingency(&mut self, k: u8, input: &StepInput<'_>, pos: &[f32; 3]) -> bool {
+    pub(super) fn contingency(&mut self, k: u8, input: &StepInput<'_>, pos: &Vec3) -> bool {
         let t = input.t;
         if k >= 16 || k == self.mission.vehicle_id {
             return false;
@@ -152,13 +153,13 @@ impl Autopilot {
     }
 
     /// Where the vehicle leaves its route now (for a transit or the return).
-    pub(super) fn departure(&mut self, t: f32, pos: &[f32; 3]) -> replan::Departure {
+    pub(super) fn departure(&mut self, t: f32, pos: &Vec3) -> replan::Departure {
         let phase = self.reference_point(t).phase;
         let leg = usize::from(self.leg_index(phase));
         let route = &self.mission.route;
         let (ahead, half_width, heading) = match (route.get(leg), route.get(leg + 1)) {
-            (Some(a), Some(b)) => (*b, a.half_width, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]),
-            (Some(a), None) => (*a, a.half_width, [0.0; 2]),
+            (Some(a), Some(b)) => (*b, a.half_width, heading_of(a, b)),
+            (Some(a), None) => (*a, a.half_width, ZERO2),
             _ => (
                 Waypoint {
                     pos: *pos,
@@ -167,20 +168,20 @@ impl Autopilot {
                     half_width: self.mission.budget.et1,
                 },
                 self.mission.budget.et1,
-                [0.0; 2],
+                ZERO2,
             ),
         };
         let z = if self.z_cmd.is_finite() {
             self.z_cmd
         } else {
-            pos[2]
+            pos.z
         };
         replan::Departure {
             pos: *pos,
             ahead,
             heading,
             half_width,
-            z: vec3::clampf(
+            z: clampf(
                 z,
                 self.mission.profile.alt_min,
                 self.mission.profile.alt_max,
@@ -193,7 +194,7 @@ impl Autopilot {
         &mut self,
         action: FailsafeAction,
         t: f32,
-        pos: &[f32; 3],
+        pos: &Vec3,
         cause: FallbackCause,
     ) {
         match action {
@@ -209,11 +210,11 @@ impl Autopilot {
                     _ => r.pos,
                 };
                 let heading = match (route.get(leg), route.get(leg + 1)) {
-                    (Some(a), Some(b)) => [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]],
-                    _ => [0.0, 1.0],
+                    (Some(a), Some(b)) => heading_of(a, b),
+                    _ => Vec2::new(0.0, 1.0),
                 };
                 // Anticlockwise circle: direction (−sin a, cos a) equals the heading at a0.
-                self.hold_angle = libm::atan2f(-heading[0], heading[1]);
+                self.hold_angle = libm::atan2f(-heading.x, heading.y);
                 self.hold = Some((point, t));
                 self.resume_pending = false;
                 self.set_state(t, FlightState::Hold);
@@ -232,11 +233,11 @@ impl Autopilot {
     }
 
     /// Plans and enters the return to base; holds where it is if no route exists.
-    pub(super) fn return_home(&mut self, t: f32, pos: &[f32; 3], leg: Option<usize>) {
+    pub(super) fn return_home(&mut self, t: f32, pos: &Vec3, leg: Option<usize>) {
         let route = &self.mission.route;
         let (ahead, hw, heading) = match leg.and_then(|i| Some((route.get(i)?, route.get(i + 1)?)))
         {
-            Some((a, b)) => (*b, a.half_width, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]),
+            Some((a, b)) => (*b, a.half_width, heading_of(a, b)),
             None => (
                 Waypoint {
                     pos: *pos,
@@ -245,15 +246,15 @@ impl Autopilot {
                     half_width: self.mission.budget.et1,
                 },
                 self.mission.budget.et1,
-                [0.0; 2],
+                ZERO2,
             ),
         };
         let z = if self.z_cmd.is_finite() {
             self.z_cmd
         } else {
-            pos[2]
+            pos.z
         };
-        let z = vec3::clampf(
+        let z = clampf(
             z,
             self.mission.profile.alt_min,
             self.mission.profile.alt_max,
@@ -286,7 +287,7 @@ impl Autopilot {
                 if self.mission.route.len() < 2 {
                     self.mission.route.clear();
                     let w = Waypoint {
-                        pos: [pos[0], pos[1], z],
+                        pos: Vec3::new(pos.x, pos.y, z),
                         t,
                         speed: 0.0,
                         half_width: saved_first.map_or(self.mission.budget.et1, |w| w.half_width),
@@ -294,7 +295,7 @@ impl Autopilot {
                     let _ = self.mission.route.push(w);
                     let _ = self.mission.route.push(Waypoint { t: t + 1.0, ..w });
                 }
-                self.hold = Some(([pos[0], pos[1], z], t));
+                self.hold = Some((Vec3::new(pos.x, pos.y, z), t));
                 self.resume_pending = false;
                 self.hold_angle = 0.0;
                 self.set_state(t, FlightState::Hold);
@@ -347,4 +348,9 @@ impl Autopilot {
             _ => {}
         }
     }
+}
+
+/// The horizontal direction of the leg `a → b` (not normalised).
+fn heading_of(a: &Waypoint, b: &Waypoint) -> Vec2 {
+    b.pos.xy() - a.pos.xy()
 }

@@ -1,5 +1,7 @@
 //! The plain inputs and outputs of the onboard step, and the state and alarm types.
 
+use crate::geometry::Vec3;
+
 /// The state of the onboard state machine.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -77,9 +79,9 @@ pub struct NeighbourReport {
     /// Neighbour vehicle id.
     pub vehicle: u8,
     /// Position, local ENU metres.
-    pub pos: [f32; 3],
+    pub pos: Vec3,
     /// Velocity, m/s.
-    pub vel: [f32; 3],
+    pub vel: Vec3,
     /// Mission time of the report, s.
     pub t: f32,
 }
@@ -90,9 +92,9 @@ pub struct StepInput<'a> {
     /// Mission time, s.
     pub t: f32,
     /// Position estimate, local ENU metres.
-    pub position: [f32; 3],
+    pub position: Vec3,
     /// Velocity estimate, m/s.
-    pub velocity: [f32; 3],
+    pub velocity: Vec3,
     /// Whether `position`/`velocity` are a fresh update this step (false = link silent).
     pub fresh: bool,
     /// A command received this step.
@@ -105,7 +107,7 @@ pub struct StepInput<'a> {
 
 impl<'a> StepInput<'a> {
     /// A fresh position/velocity update with no command, neighbours or blob.
-    pub fn new(t: f32, position: [f32; 3], velocity: [f32; 3]) -> Self {
+    pub fn new(t: f32, position: Vec3, velocity: Vec3) -> Self {
         Self {
             t,
             position,
@@ -123,11 +125,11 @@ impl<'a> StepInput<'a> {
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct StepOutput {
     /// Velocity setpoint for the vehicle's autopilot, ENU m/s.
-    pub velocity_setpoint: [f32; 3],
+    pub velocity_setpoint: Vec3,
     /// Reference point position.
-    pub reference: [f32; 3],
+    pub reference: Vec3,
     /// Reference point velocity.
-    pub reference_velocity: [f32; 3],
+    pub reference_velocity: Vec3,
     /// State after this step.
     pub state: FlightState,
     /// Alarms.

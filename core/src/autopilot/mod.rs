@@ -5,6 +5,7 @@
 //! state, alarms). The same code runs in the firmware, the simulator and unit tests.
 
 use crate::events::{Event, EventKind, EventLog};
+use crate::geometry::{self, Vec3, ZERO3, clampf, flat, is_finite3};
 use crate::margin::MarginMonitor;
 
 /// How long the margin must stay at `Breach` before the breach failsafe acts, s: longer than a
@@ -17,7 +18,6 @@ use crate::replan;
 use crate::route::RoutePlanner;
 use crate::separation;
 use crate::tracker::Tracker;
-use crate::vec3;
 
 mod failsafe;
 mod hold;
@@ -69,7 +69,7 @@ pub struct Autopilot {
     /// Route time = mission time − offset (grows by the length of each hold).
     time_offset: f32,
     /// While holding: the hold point and the mission time the hold began.
-    hold: Option<([f32; 3], f32)>,
+    hold: Option<(Vec3, f32)>,
     /// Entry angle of the fixed-wing hold circle.
     hold_angle: f32,
     /// A `Resume` was commanded and waits for the hold circle to face along the leg.
@@ -91,9 +91,9 @@ pub struct Autopilot {
     /// Mission time the route started (PreFlight → Follow).
     started_at: Option<f32>,
     /// The current estimate (input, or dead-reckoned through a link gap).
-    est: ([f32; 3], [f32; 3]),
+    est: (Vec3, Vec3),
     /// The last velocity setpoint sent.
-    u_last: [f32; 3],
+    u_last: Vec3,
     last_t: f32,
     lost: u16,
 }
@@ -141,8 +141,8 @@ impl Autopilot {
             link_lost: false,
             last_fix: None,
             started_at: None,
-            est: ([0.0; 3], [0.0; 3]),
-            u_last: [0.0; 3],
+            est: (ZERO3, ZERO3),
+            u_last: ZERO3,
             last_t: 0.0,
             lost: 0,
         }
@@ -198,7 +198,7 @@ impl Autopilot {
         self.link_lost = false;
         self.last_fix = None;
         self.started_at = None;
-        self.u_last = [0.0; 3];
+        self.u_last = ZERO3;
         self.lost = 0;
         if self.mission.launch == LaunchDirection::Reversed {
             replan::reverse(&mut self.mission.route);
@@ -336,7 +336,7 @@ impl Autopilot {
         }
 
         // 6. Separation: predicted at the nominal altitude of the route.
-        let nominal = [pos[0], pos[1], r.pos[2]];
+        let nominal = Vec3::new(pos.x, pos.y, r.pos.z);
         let approach = separation::predict(
             &self.mission,
             input.neighbours,
@@ -361,14 +361,14 @@ impl Autopilot {
         ) && r.phase == Phase::After
         {
             let radius = ARRIVAL_RADIUS.max(self.mission.budget.e_pos);
-            if vec3::dist(&pos, &r.pos) <= radius {
+            if (pos - r.pos).norm() <= radius {
                 self.set_state(t, FlightState::Done);
             }
         }
 
         // 8. Tracker.
         let velocity_setpoint = match self.state {
-            FlightState::PreFlight | FlightState::Rejected => [0.0; 3],
+            FlightState::PreFlight | FlightState::Rejected => ZERO3,
             _ => self.tracker.command(&r.pos, &r.vel, &pos, &vel),
         };
         self.u_last = velocity_setpoint;
@@ -387,9 +387,9 @@ impl Autopilot {
 
     fn idle_output(&self, input: &StepInput<'_>, alarms: Alarms) -> StepOutput {
         StepOutput {
-            velocity_setpoint: [0.0; 3],
+            velocity_setpoint: ZERO3,
             reference: input.position,
-            reference_velocity: [0.0; 3],
+            reference_velocity: ZERO3,
             state: self.state,
             alarms,
             cross_track: 0.0,
@@ -407,15 +407,11 @@ impl Autopilot {
     /// The position estimate: the input when fresh; otherwise dead reckoning with the vehicle
     /// line of Eq. (4) driven by our own last setpoint (the vehicle's autopilot keeps following
     /// it), from the last estimate.
-    fn estimate(&mut self, input: &StepInput<'_>) -> ([f32; 3], [f32; 3]) {
+    fn estimate(&mut self, input: &StepInput<'_>) -> (Vec3, Vec3) {
         let t = input.t;
         let dt = (t - self.last_t).clamp(0.0, 1.0);
         self.last_t = t;
-        let valid = input
-            .position
-            .iter()
-            .chain(input.velocity.iter())
-            .all(|x| x.is_finite());
+        let valid = is_finite3(&input.position) && is_finite3(&input.velocity);
         if input.fresh && valid {
             if self.link_lost {
                 self.link_lost = false;
@@ -435,12 +431,12 @@ impl Autopilot {
             warn!("link lost");
         }
         if self.last_fix.is_none() {
-            return (input.position, [0.0; 3]);
+            return (input.position, ZERO3);
         }
         let (p, v) = self.est;
         let tau_v = self.mission.profile.tau_v.max(1e-3);
-        let dv = vec3::scale(&vec3::sub(&self.u_last, &v), dt / tau_v);
-        self.est = (vec3::add(&p, &vec3::scale(&v, dt)), vec3::add(&v, &dv));
+        let dv = (self.u_last - v) * (dt / tau_v);
+        self.est = (p + v * dt, v + dv);
         self.est
     }
 
@@ -477,12 +473,12 @@ impl Autopilot {
             && !matches!(self.state, FlightState::Follow | FlightState::Return);
         let target = if overriding {
             self.layer_altitude(self.mission.layers.fallback)
-                .unwrap_or(r.pos[2])
+                .unwrap_or(r.pos.z)
         } else {
-            r.pos[2]
+            r.pos.z
         };
         if !self.z_cmd.is_finite() {
-            self.z_cmd = r.pos[2];
+            self.z_cmd = r.pos.z;
         }
         let dz_max = LAYER_RATE * self.mission.profile.period;
         let dz = target - self.z_cmd;
@@ -491,8 +487,8 @@ impl Autopilot {
             // On the route's own altitude profile: pass it through with its velocity.
             self.z_cmd = target;
         } else {
-            self.z_cmd += vec3::clampf(dz, -dz_max, dz_max);
-            r.vel[2] = (self.z_cmd - before) / self.mission.profile.period;
+            self.z_cmd += clampf(dz, -dz_max, dz_max);
+            r.vel.z = (self.z_cmd - before) / self.mission.profile.period;
         }
         if overriding != self.layer_override {
             // Logged when the target layer changes (fallback on or off), not on arrival.
@@ -500,7 +496,7 @@ impl Autopilot {
             self.events
                 .push(self.last_t, EventKind::Layer { altitude: target });
         }
-        r.pos[2] = self.z_cmd;
+        r.pos.z = self.z_cmd;
         r
     }
 
@@ -516,13 +512,12 @@ impl Autopilot {
 
     /// Horizontal distance of `x` from the centreline of leg `i`, and the leg's half-width.
     /// Cross-track is measured horizontally: a layer change is not a corridor excursion.
-    fn one_leg(&self, i: usize, x: &[f32; 3]) -> Option<(f32, f32)> {
+    fn one_leg(&self, i: usize, x: &Vec3) -> Option<(f32, f32)> {
         let route = &self.mission.route;
-        let flat = |p: &[f32; 3]| [p[0], p[1], 0.0];
         let a = route.get(i)?;
         let b = route.get(i + 1)?;
         Some((
-            crate::geometry::segment_distance(&flat(x), &flat(&a.pos), &flat(&b.pos)),
+            geometry::segment_distance(&flat(x), &flat(&a.pos), &flat(&b.pos)),
             a.half_width,
         ))
     }
@@ -531,7 +526,7 @@ impl Autopilot {
     /// at their shared waypoint, so the position is judged against whichever of the previous,
     /// current and next leg leaves it the most room (a turn that swings wide past a waypoint is
     /// still inside the next leg's corridor). Returns (cross-track, half-width) of that leg.
-    fn leg_geometry(&self, i: usize, x: &[f32; 3]) -> (f32, f32) {
+    fn leg_geometry(&self, i: usize, x: &Vec3) -> (f32, f32) {
         let sigma = self.mission.budget.e_pos;
         let room = |(xte, hw): (f32, f32)| hw - sigma - xte;
         let mut best: Option<(f32, f32)> = None;
@@ -547,10 +542,7 @@ impl Autopilot {
         }
         match (best, self.mission.route.get(i)) {
             (Some(b), _) => b,
-            (None, Some(a)) => (
-                vec3::dist(&[x[0], x[1], 0.0], &[a.pos[0], a.pos[1], 0.0]),
-                a.half_width,
-            ),
+            (None, Some(a)) => ((flat(x) - flat(&a.pos)).norm(), a.half_width),
             (None, None) => (0.0, f32::INFINITY),
         }
     }

@@ -2,18 +2,21 @@
 //!
 //! Both frames share the origin: the mission origin of the blob is taken to be the autopilot's
 //! local (EKF) origin, which the ground station sets with `SET_GPS_GLOBAL_ORIGIN` before flight.
-//! The conversion is a permutation with one sign change, so it is exact in `f32`.
+//! The conversion is a permutation with one sign change, so it is exact in `f32`. The core's
+//! side is a [`Vec3`]; MAVLink's side is the plain `[north, east, down]` array its messages hold.
 
-/// ENU `[east, north, up]` → NED `[north, east, down]`.
+use crate::geometry::Vec3;
+
+/// ENU `(east, north, up)` → NED `[north, east, down]`.
 #[must_use]
-pub fn enu_to_ned([east, north, up]: [f32; 3]) -> [f32; 3] {
-    [north, east, -up]
+pub fn enu_to_ned(enu: &Vec3) -> [f32; 3] {
+    [enu.y, enu.x, -enu.z]
 }
 
-/// NED `[north, east, down]` → ENU `[east, north, up]`.
+/// NED `[north, east, down]` → ENU `(east, north, up)`.
 #[must_use]
-pub fn ned_to_enu([north, east, down]: [f32; 3]) -> [f32; 3] {
-    [east, north, -down]
+pub fn ned_to_enu([north, east, down]: [f32; 3]) -> Vec3 {
+    Vec3::new(east, north, -down)
 }
 
 #[cfg(test)]
@@ -23,8 +26,8 @@ mod tests {
 
     #[test]
     fn round_trip_is_exact_and_axes_are_right() {
-        let enu = [3.5, -7.25, 30.0];
-        assert_eq!(enu_to_ned(enu), [-7.25, 3.5, -30.0]);
-        assert_eq!(ned_to_enu(enu_to_ned(enu)), enu);
+        let enu = Vec3::new(3.5, -7.25, 30.0);
+        assert_eq!(enu_to_ned(&enu), [-7.25, 3.5, -30.0]);
+        assert_eq!(ned_to_enu(enu_to_ned(&enu)), enu);
     }
 }

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{
     MAX_EDGES, MAX_LAYERS, MAX_NEIGHBOUR_POINTS, MAX_NODES, MAX_VEHICLES, MAX_WAYPOINTS,
 };
+use crate::geometry::{Vec2, Vec3};
 
 /// Geographic origin of the local ENU frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -103,8 +104,9 @@ pub struct ErrorBudget {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Waypoint {
-    /// Position, local ENU metres (`z` = altitude above the origin).
-    pub pos: [f32; 3],
+    /// Position, local ENU metres (`z` = altitude above the origin); stored as `[f32; 3]`.
+    #[serde(with = "crate::geometry::wire::vec3")]
+    pub pos: Vec3,
     /// Planned arrival time, mission seconds.
     pub t: f32,
     /// Planned speed when passing this waypoint, m/s.
@@ -140,8 +142,9 @@ pub struct AltitudeLayers {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct RoadNode {
-    /// Horizontal position, local EN metres.
-    pub pos: [f32; 2],
+    /// Horizontal position, local EN metres; stored as `[f32; 2]`.
+    #[serde(with = "crate::geometry::wire::vec2")]
+    pub pos: Vec2,
     /// Distance to the nearest buffered obstacle, m (for the turn constraint `et2`).
     pub clearance: f32,
 }
@@ -173,8 +176,9 @@ pub struct Roadmap {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct SchedulePoint {
-    /// Position, local ENU metres.
-    pub pos: [f32; 3],
+    /// Position, local ENU metres; stored as `[f32; 3]`.
+    #[serde(with = "crate::geometry::wire::vec3")]
+    pub pos: Vec3,
     /// Time, mission seconds.
     pub t: f32,
 }

@@ -135,7 +135,7 @@ pub fn waypoint(
     for (c, name) in w.pos.iter().zip(["pos.x", "pos.y", "pos.z"]) {
         check_finite(*c, s, i, name)?;
     }
-    let z = w.pos[2];
+    let z = w.pos.z;
     let band = SLACK * (1.0 + p.alt_max.abs());
     if z < p.alt_min - band || z > p.alt_max + band {
         return Err(err(s, i, "pos.z", Problem::OutOfRange));
@@ -150,7 +150,7 @@ pub fn waypoint(
         if w.t <= q.t {
             return Err(err(s, i, "t", Problem::NotIncreasing));
         }
-        let d = crate::vec3::dist(&w.pos, &q.pos);
+        let d = (w.pos - q.pos).norm();
         if d > p.vmax * (w.t - q.t) * (1.0 + SLACK) + SLACK {
             return Err(err(s, i, "t", Problem::TooFast));
         }
@@ -202,8 +202,8 @@ pub fn layers(l: &AltitudeLayers, p: &VehicleProfile) -> Result<(), ValidationEr
 
 fn node(i: usize, n: &RoadNode) -> Result<(), ValidationError> {
     let s = Section::Nodes;
-    check_finite(n.pos[0], s, i, "pos.x")?;
-    check_finite(n.pos[1], s, i, "pos.y")?;
+    check_finite(n.pos.x, s, i, "pos.x")?;
+    check_finite(n.pos.y, s, i, "pos.y")?;
     check_nonneg(n.clearance, s, i, "clearance")
 }
 

@@ -26,7 +26,7 @@ pub fn square_route(speed: f32, half_width: f32) -> Vec<Waypoint, 1024> {
     let mut r = Vec::new();
     for (i, c) in corners.iter().enumerate() {
         let w = Waypoint {
-            pos: [c[0], c[1], 30.0],
+            pos: [c[0], c[1], 30.0].into(),
             t: 1.0 + i as f32 * 50.0 / speed,
             speed,
             half_width,
@@ -59,7 +59,7 @@ pub fn square_route_slow_corners(p: &VehicleProfile, half_width: f32) -> Vec<Way
             t += 25.0 / (0.5 * (p.vmin + p.vmax));
         }
         r.push(Waypoint {
-            pos: [c[0], c[1], 30.0],
+            pos: [c[0], c[1], 30.0].into(),
             t,
             speed,
             half_width,
@@ -116,7 +116,7 @@ pub fn rich_mission() -> Mission {
         m.roadmap
             .nodes
             .push(RoadNode {
-                pos: *p,
+                pos: (*p).into(),
                 clearance: 8.0 + i as f32,
             })
             .unwrap();
@@ -143,7 +143,7 @@ pub fn rich_mission() -> Mission {
         for j in 0..3 {
             m.neighbour_points
                 .push(SchedulePoint {
-                    pos: [100.0 * k as f32, 10.0 * j as f32, 30.0],
+                    pos: [100.0 * k as f32, 10.0 * j as f32, 30.0].into(),
                     t: 1.0 + 5.0 * j as f32,
                 })
                 .unwrap();
