@@ -56,13 +56,18 @@ fn main() {
             let t = Instant::now();
             match plan::plan(&inputs) {
                 Ok(p) => {
-                    let mut st = p.timings.stage_ms.clone();
+                    let mut st: Vec<(String, f64)> = p
+                        .timings
+                        .stage_ms
+                        .iter()
+                        .map(|(s, ms)| (s.name().to_string(), *ms))
+                        .collect();
                     st.push(("total".into(), t.elapsed().as_secs_f64() * 1e3));
                     stage_runs.push(st);
                     last = Some(p);
                 }
                 Err(e) => {
-                    failure = Some(e.to_string());
+                    failure = Some(e.chain());
                     break;
                 }
             }

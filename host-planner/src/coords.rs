@@ -22,12 +22,18 @@ impl LonLat {
 
     /// Whether both values are finite and within ±180° / ±90°.
     pub fn is_valid(self) -> bool {
-        self.lon.is_finite() && self.lat.is_finite() && self.lon.abs() <= 180.0 && self.lat.abs() <= 90.0
+        self.lon.is_finite()
+            && self.lat.is_finite()
+            && self.lon.abs() <= 180.0
+            && self.lat.abs() <= 90.0
     }
 
     /// Rounded to 1e-7° (about 1 cm), as the blobs and reports store it.
     pub fn rounded_e7(self) -> Self {
-        LonLat::new((self.lon * 1e7).round() / 1e7, (self.lat * 1e7).round() / 1e7)
+        LonLat::new(
+            (self.lon * 1e7).round() / 1e7,
+            (self.lat * 1e7).round() / 1e7,
+        )
     }
 }
 
@@ -93,7 +99,10 @@ mod tests {
         assert_eq!(serde_json::to_string(&ll).unwrap(), "[14.4,50.1]");
         let back: LonLat = serde_json::from_str("[14.4,50.1]").unwrap();
         assert_eq!(back, ll);
-        assert_eq!(serde_json::to_string(&Enu::new(1.5, -2.0)).unwrap(), "[1.5,-2.0]");
+        assert_eq!(
+            serde_json::to_string(&Enu::new(1.5, -2.0)).unwrap(),
+            "[1.5,-2.0]"
+        );
     }
 
     #[test]

@@ -140,9 +140,15 @@ impl PlanParams {
             }
         };
         let pos = |field: &'static str, v: f64| {
-            range(field, v, v.is_finite() && v > 0.0, "must be a positive number")
+            range(
+                field,
+                v,
+                v.is_finite() && v > 0.0,
+                "must be a positive number",
+            )
         };
-        let non_neg = |field: &'static str, v: f64| range(field, v, v.is_finite() && v >= 0.0, "must be ≥ 0");
+        let non_neg =
+            |field: &'static str, v: f64| range(field, v, v.is_finite() && v >= 0.0, "must be ≥ 0");
         if let Some(v) = self.separation_m {
             pos("separation_m", v)?;
         }

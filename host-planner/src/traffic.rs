@@ -136,7 +136,8 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, TrafficError> {
     else {
         return Err(format!(
             "line {hline}: header must name the columns id,t,lon,lat,alt (found `{header}`)"
-        ).into());
+        )
+        .into());
     };
     let cbuf = col("buffer_m");
     let mut by_id: BTreeMap<String, Traffic> = BTreeMap::new();
@@ -192,7 +193,8 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, TrafficError> {
             return Err(format!(
                 "line {ln}: time {} s of `{id}` does not increase (previous {} s)",
                 s.t, last.t
-            ).into());
+            )
+            .into());
         }
         if buffer.is_some() {
             entry.buffer_m = buffer;
@@ -203,9 +205,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<Traffic>, TrafficError> {
     for id in order {
         if let Some(t) = by_id.remove(&id) {
             if t.samples.len() < 2 {
-                return Err(format!(
-                    "`{id}` has a single sample; a trajectory needs two"
-                ).into());
+                return Err(format!("`{id}` has a single sample; a trajectory needs two").into());
             }
             out.push(t);
         }
@@ -230,7 +230,8 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, TrafficError> {
         other => {
             return Err(format!(
                 "expected a GeoJSON FeatureCollection or Feature, found type {other:?}"
-            ).into());
+            )
+            .into());
         }
     };
     let mut out = Vec::new();
@@ -253,7 +254,8 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, TrafficError> {
             return Err(format!(
                 "{here}: geometry must be a LineString, found {:?}",
                 geom.get("type").and_then(Value::as_str)
-            ).into());
+            )
+            .into());
         }
         let coords = geom
             .get("coordinates")
@@ -283,7 +285,8 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, TrafficError> {
                 "{here}: properties.times has {} entries for {} vertices",
                 ts.len(),
                 coords.len()
-            ).into());
+            )
+            .into());
         }
         let buffer_m = match props.and_then(|p| p.get("buffer_m")) {
             None | Some(Value::Null) => None,
@@ -305,7 +308,8 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, TrafficError> {
             if nums.len() < 3 {
                 return Err(format!(
                     "{here}: vertex {j} needs [lon, lat, alt] (altitude in metres)"
-                ).into());
+                )
+                .into());
             }
             let t = match (&times, nums.get(3)) {
                 (Some(ts), _) => ts[j],
@@ -324,7 +328,8 @@ pub fn parse_geojson(text: &str) -> Result<Vec<Traffic>, TrafficError> {
             {
                 return Err(format!(
                     "{here}: vertex {j}: time {t} s does not increase (previous {prev} s)"
-                ).into());
+                )
+                .into());
             }
             samples.push(GeoSample {
                 t,
@@ -411,16 +416,22 @@ mod tests {
 
     #[test]
     fn csv_errors_name_the_line() {
-        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,50,30\nh,0,14,50,30\n").unwrap_err().to_string();
+        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,50,30\nh,0,14,50,30\n")
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("line 3") && e.contains("does not increase"),
             "{e}"
         );
-        let e = parse_csv("id,t,lon,lat,alt\nh,zero,14,50,30\n").unwrap_err().to_string();
+        let e = parse_csv("id,t,lon,lat,alt\nh,zero,14,50,30\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 2") && e.contains("`t`"), "{e}");
         let e = parse_csv("id,time,lon,lat\n").unwrap_err().to_string();
         assert!(e.contains("line 1"), "{e}");
-        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,95,30\nh,1,14,50,30\n").unwrap_err().to_string();
+        let e = parse_csv("id,t,lon,lat,alt\nh,0,14,95,30\nh,1,14,50,30\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 2") && e.contains("out of range"), "{e}");
     }
 
@@ -449,7 +460,12 @@ mod tests {
         );
         let g = r#"{"type":"Feature","properties":{"times":[0,1]},
            "geometry":{"type":"Point","coordinates":[14.4,50.1]}}"#;
-        assert!(parse_geojson(g).unwrap_err().to_string().contains("LineString"));
+        assert!(
+            parse_geojson(g)
+                .unwrap_err()
+                .to_string()
+                .contains("LineString")
+        );
         assert!(parse_geojson("[").unwrap_err().to_string().contains("JSON"));
     }
 

@@ -55,8 +55,8 @@ fn time_and_energy_objectives_give_valid_plans_and_energy_wins_on_energy() {
     let energy = leeds(Objective::Energy);
     check_valid(&time, "time");
     check_valid(&energy, "energy");
-    assert_eq!(time.report.objective, "time");
-    assert_eq!(energy.report.objective, "energy");
+    assert_eq!(time.report.objective, Objective::Time);
+    assert_eq!(energy.report.objective, Objective::Energy);
     let json = serde_json::to_value(&energy.report).unwrap();
     assert_eq!(json["objective"], "energy");
     let (te, ee) = (time.report.total_energy_j, energy.report.total_energy_j);

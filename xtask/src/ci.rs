@@ -15,7 +15,10 @@ pub fn run() -> Result<()> {
     eprintln!("\n=== tools (installed when missing) ===");
     crate::setup::ensure_tools()?;
     step("fmt", cargo().args(["fmt", "--all", "--check"]))?;
-    step("unused dependencies (cargo machete)", cargo().arg("machete"))?;
+    step(
+        "unused dependencies (cargo machete)",
+        cargo().arg("machete"),
+    )?;
     eprintln!("\n=== function length (host-planner) ===");
     crate::lint::long_functions(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../host-planner/src"),

@@ -31,7 +31,9 @@ fn ensure_rustup_item(kind: &str, name: &str) -> Result<()> {
     let out = Command::new("rustup")
         .args([kind, "list", "--installed"])
         .output()
-        .with_context(|| format!("running `rustup {kind} list --installed` (is rustup installed?)"))?;
+        .with_context(|| {
+            format!("running `rustup {kind} list --installed` (is rustup installed?)")
+        })?;
     let listed = String::from_utf8_lossy(&out.stdout);
     // Components are listed with their host triple (`clippy-x86_64-unknown-linux-gnu`).
     if out.status.success()

@@ -106,8 +106,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         allow_conflicts: args.allow_conflicts,
     };
     eprintln!("[sortie plan] reading {}", args.map.display());
-    let inputs = Inputs::load(&request)
-        .with_context(|| format!("planning over {}", args.map.display()))?;
+    let inputs =
+        Inputs::load(&request).with_context(|| format!("planning over {}", args.map.display()))?;
     let p = match plan::compute(&inputs, &StderrProgress) {
         Ok(p) => p,
         Err(PlanError::Conflicts {

@@ -384,9 +384,8 @@ pub fn schedule_fleet<R: Router + Sync>(
         );
         Ok(s.track())
     };
-    let (_, mut dec) =
-        deconflict::resolve(&opts, &setup.traffic, setup.separation, build)
-            .map_err(FleetError::Deconfliction)?;
+    let (_, mut dec) = deconflict::resolve(&opts, &setup.traffic, setup.separation, build)
+        .map_err(FleetError::Deconfliction)?;
     let schedules: Vec<Schedule> = dec
         .resolutions
         .iter()

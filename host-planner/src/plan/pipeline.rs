@@ -115,7 +115,10 @@ pub fn compute(inputs: &Inputs, progress: &dyn Progress) -> Result<Plan, PlanErr
 
     let t = Instant::now();
     let (division, m) = (inputs.request.division, inputs.request.vehicles);
-    progress.stage(Stage::Tours, &format!("tours: {division} for {m} vehicle(s)"));
+    progress.stage(
+        Stage::Tours,
+        &format!("tours: {division} for {m} vehicle(s)"),
+    );
     let tours = stages::tours(inputs, &build, &times, &mut notes)?;
     timings.push(Stage::Tours, t);
 
@@ -131,9 +134,7 @@ pub fn compute(inputs: &Inputs, progress: &dyn Progress) -> Result<Plan, PlanErr
     timings.push(Stage::Contingencies, t);
 
     let feasible = times.feasible();
-    let mut rep = build_report(
-        inputs, &setup, &build, &stops, &scheduled, &conts, feasible,
-    );
+    let mut rep = build_report(inputs, &setup, &build, &stops, &scheduled, &conts, feasible);
     rep.notes = notes;
     check_conflicts(inputs, &scheduled, &rep)?;
 

@@ -25,7 +25,13 @@ pub struct Exports {
 }
 
 /// Renders the exports of a finished plan.
-pub fn exports(map: &MapData, build: &RoadmapBuild, fp: &FleetPlan, base: NodeId, rep: &Report) -> Exports {
+pub fn exports(
+    map: &MapData,
+    build: &RoadmapBuild,
+    fp: &FleetPlan,
+    base: NodeId,
+    rep: &Report,
+) -> Exports {
     let frame = map.frame;
     let to_ll = |p: [f64; 2]| -> [f64; 2] { frame.lonlat(p.into()).into() };
     let obstacles_enu: Vec<Vec<[f64; 2]>> = map
@@ -54,55 +60,55 @@ fn kml_text(
     rep: &Report,
     to_ll: &dyn Fn([f64; 2]) -> [f64; 2],
 ) -> String {
-kml::render(&kml::KmlPlan {
-    name: format!("sortie plan: {}", rep.map),
-    ground_elevation_m: 0.0,
-    routes: fp
-        .schedules
-        .iter()
-        .map(|s| kml::KmlRoute {
-            name: format!("vehicle {}", s.vehicle + 1),
-            description: format!(
-                "layer {} m, tour {:.1} s, {:.0} m, launch at {:.1} s{}",
-                s.altitude_m,
-                s.tour_time_s,
-                s.length_m,
-                s.launch_t,
-                if s.reversed { ", reversed" } else { "" }
-            ),
-            coords: s
-                .waypoints
-                .iter()
-                .map(|w| {
-                    let ll = to_ll([w.pos[0], w.pos[1]]);
-                    [ll[0], ll[1], w.pos[2]]
-                })
-                .collect(),
-        })
-        .collect(),
-    obstacles: map
-        .obstacles
-        .iter()
-        .map(|o| {
-            std::iter::once(o.polygon.exterior())
-                .chain(o.polygon.interiors())
-                .map(|r| r.coords().map(|c| to_ll([c.x, c.y])).collect())
-                .collect()
-        })
-        .collect(),
-    buffers: build
-        .buffered
-        .iter()
-        .map(|p| {
-            std::iter::once(p.exterior())
-                .chain(p.interiors())
-                .map(|r| r.coords().map(|c| to_ll([c.x, c.y])).collect())
-                .collect()
-        })
-        .collect(),
-    base: Some(to_ll(build.roadmap.nodes[base as usize].pos)),
-    attribution: rep.attribution.clone(),
-})
+    kml::render(&kml::KmlPlan {
+        name: format!("sortie plan: {}", rep.map),
+        ground_elevation_m: 0.0,
+        routes: fp
+            .schedules
+            .iter()
+            .map(|s| kml::KmlRoute {
+                name: format!("vehicle {}", s.vehicle + 1),
+                description: format!(
+                    "layer {} m, tour {:.1} s, {:.0} m, launch at {:.1} s{}",
+                    s.altitude_m,
+                    s.tour_time_s,
+                    s.length_m,
+                    s.launch_t,
+                    if s.reversed { ", reversed" } else { "" }
+                ),
+                coords: s
+                    .waypoints
+                    .iter()
+                    .map(|w| {
+                        let ll = to_ll([w.pos[0], w.pos[1]]);
+                        [ll[0], ll[1], w.pos[2]]
+                    })
+                    .collect(),
+            })
+            .collect(),
+        obstacles: map
+            .obstacles
+            .iter()
+            .map(|o| {
+                std::iter::once(o.polygon.exterior())
+                    .chain(o.polygon.interiors())
+                    .map(|r| r.coords().map(|c| to_ll([c.x, c.y])).collect())
+                    .collect()
+            })
+            .collect(),
+        buffers: build
+            .buffered
+            .iter()
+            .map(|p| {
+                std::iter::once(p.exterior())
+                    .chain(p.interiors())
+                    .map(|r| r.coords().map(|c| to_ll([c.x, c.y])).collect())
+                    .collect()
+            })
+            .collect(),
+        base: Some(to_ll(build.roadmap.nodes[base as usize].pos)),
+        attribution: rep.attribution.clone(),
+    })
 }
 
 fn plan_geojson_text(
@@ -290,4 +296,3 @@ fn figures(
         ("fig11-routes.svg".into(), plan_svg::render(&routes, 900.0)),
     ]
 }
-

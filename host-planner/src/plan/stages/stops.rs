@@ -97,7 +97,9 @@ pub struct Stops {
 impl Stops {
     /// The base followed by the targets: the stops the travel-time matrix is built over.
     pub fn all(&self) -> Vec<NodeId> {
-        std::iter::once(self.base).chain(self.targets.iter().copied()).collect()
+        std::iter::once(self.base)
+            .chain(self.targets.iter().copied())
+            .collect()
     }
 }
 
@@ -175,7 +177,10 @@ pub fn stops(inputs: &Inputs, setup: &Setup, build: &RoadmapBuild) -> Result<Sto
         Some(base) => {
             let p = map.frame.enu(base);
             if !in_area(area, p) {
-                return Err(StopsError::BaseOutsideArea { base, map: map_name });
+                return Err(StopsError::BaseOutsideArea {
+                    base,
+                    map: map_name,
+                });
             }
             match obstacle_at(map, build, p) {
                 (Some(id), _) => return Err(StopsError::BaseInsideObstacle { base, id }),

@@ -55,7 +55,12 @@ impl Times {
     pub fn router(&self) -> MatrixRouter<'_> {
         MatrixRouter {
             tt: &self.tt,
-            index: self.stops.iter().enumerate().map(|(i, &n)| (n, i)).collect(),
+            index: self
+                .stops
+                .iter()
+                .enumerate()
+                .map(|(i, &n)| (n, i))
+                .collect(),
         }
     }
 }
@@ -109,7 +114,10 @@ pub fn travel_times(
         } else {
             stops.infeasible.push(InfeasibleTarget {
                 index: i - 1,
-                lonlat: inputs.map.frame.lonlat(build.roadmap.nodes[n as usize].pos.into()),
+                lonlat: inputs
+                    .map
+                    .frame
+                    .lonlat(build.roadmap.nodes[n as usize].pos.into()),
                 reason: InfeasibleReason::NoContinuingPath,
             });
         }
