@@ -52,7 +52,8 @@ fn ensure_cargo_machete() -> Result<()> {
         return Ok(());
     }
     eprintln!("xtask: installing cargo-machete (unused-dependency check)");
-    crate::run(crate::cargo().args(["install", "cargo-machete", "--locked"]))
+    // Pinned: later releases need a newer Rust than rust-toolchain.toml's stable.
+    crate::run(crate::cargo().args(["install", "cargo-machete", "--version", "0.9.1", "--locked"]))
 }
 
 fn ensure_qemu() -> Result<()> {
