@@ -15,9 +15,12 @@ pub fn run() -> Result<()> {
     eprintln!("\n=== tools (installed when missing) ===");
     crate::setup::ensure_tools()?;
     step("fmt", cargo().args(["fmt", "--all", "--check"]))?;
+    // `cargo-machete DIR` directly: run as `cargo machete`, 0.9 takes the word `machete` for
+    // the directory to scan.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     step(
-        "unused dependencies (cargo machete)",
-        cargo().arg("machete"),
+        "unused dependencies (cargo-machete)",
+        std::process::Command::new("cargo-machete").arg(&root),
     )?;
     eprintln!("\n=== function length (host-planner) ===");
     crate::lint::long_functions(

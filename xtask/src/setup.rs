@@ -48,7 +48,7 @@ fn ensure_rustup_item(kind: &str, name: &str) -> Result<()> {
 }
 
 fn ensure_cargo_machete() -> Result<()> {
-    if quiet(crate::cargo().args(["machete", "--version"])) {
+    if quiet(Command::new("cargo-machete").arg("--version")) {
         return Ok(());
     }
     eprintln!("xtask: installing cargo-machete (unused-dependency check)");
