@@ -74,6 +74,12 @@ impl Frame {
         self.to_enu(p.lon, p.lat).into()
     }
 
+    /// [`Frame::to_lonlat`] as a `[lon, lat]` array, the form reports and exports write.
+    pub fn lonlat_array(&self, enu: [f64; 2]) -> [f64; 2] {
+        let (lon, lat) = self.to_lonlat(enu);
+        [lon, lat]
+    }
+
     /// [`Frame::to_lonlat`] on typed points.
     pub fn lonlat(&self, p: crate::coords::Enu) -> crate::coords::LonLat {
         let (lon, lat) = self.to_lonlat(p.into());

@@ -174,7 +174,7 @@ fn check_conflicts(inputs: &Inputs, s: &Scheduled<'_>, rep: &Report) -> Result<(
         return Ok(());
     }
     let frame = inputs.map.frame;
-    let c = report::conflict_report(&remaining[0], &|p| frame.lonlat(p.into()).into());
+    let c = report::conflict_report(&remaining[0], &|p| frame.lonlat_array(p));
     Err(PlanError::Conflicts {
         count: remaining.len(),
         first: format!(
@@ -197,7 +197,7 @@ fn build_report(
 ) -> Report {
     let (req, map, budget) = (&inputs.request, &inputs.map, &setup.budget);
     let frame = map.frame;
-    let to_ll = |p: [f64; 2]| -> [f64; 2] { frame.lonlat(p.into()).into() };
+    let to_ll = |p: [f64; 2]| frame.lonlat_array(p);
     let fp: &FleetPlan = &s.fleet;
     let tour_times = fp.schedules.iter().map(|s| s.tour_time_s);
     Report {

@@ -33,7 +33,7 @@ pub fn exports(
     rep: &Report,
 ) -> Exports {
     let frame = map.frame;
-    let to_ll = |p: [f64; 2]| -> [f64; 2] { frame.lonlat(p.into()).into() };
+    let to_ll = |p: [f64; 2]| frame.lonlat_array(p);
     let obstacles_enu: Vec<Vec<[f64; 2]>> = map
         .obstacles
         .iter()

@@ -22,6 +22,8 @@ pub struct Times {
     /// Indices into `stops` of the base (first) and the feasible targets: the tour matrices'
     /// rows.
     pub keep: Vec<usize>,
+    /// Roadmap node → index of `tt` (built once for every [`Times::router`]).
+    index: BTreeMap<NodeId, usize>,
 }
 
 impl Times {
@@ -55,12 +57,7 @@ impl Times {
     pub fn router(&self) -> MatrixRouter<'_> {
         MatrixRouter {
             tt: &self.tt,
-            index: self
-                .stops
-                .iter()
-                .enumerate()
-                .map(|(i, &n)| (n, i))
-                .collect(),
+            index: &self.index,
         }
     }
 }
@@ -122,10 +119,12 @@ pub fn travel_times(
             });
         }
     }
+    let index = all.iter().enumerate().map(|(i, &n)| (n, i)).collect();
     let times = Times {
         tt,
         stops: all,
         keep,
+        index,
     };
     let feasible = times.feasible();
     if feasible == 0 {
@@ -173,7 +172,7 @@ pub fn infeasible_summary(infeasible: &[InfeasibleTarget]) -> String {
 #[derive(Debug)]
 pub struct MatrixRouter<'a> {
     tt: &'a TravelTimes,
-    index: BTreeMap<NodeId, usize>,
+    index: &'a BTreeMap<NodeId, usize>,
 }
 
 impl Router for MatrixRouter<'_> {
