@@ -56,6 +56,11 @@ pub enum EventKind {
     LinkLost,
     /// Position updates resumed.
     LinkRestored,
+    /// A fix failed the innovation gate (logged once per run of rejected fixes).
+    FixRejected {
+        /// Distance of the fix from the prediction, m (∞ for a non-finite fix).
+        distance: f32,
+    },
     /// A return-to-base route was planned on the roadmap.
     ReturnPlanned {
         /// Roadmap nodes on the path.

@@ -5,7 +5,7 @@
 //! is predicted from its compact schedule in the blob instead. The own vehicle is extrapolated at
 //! constant velocity too. The closest approach over `[0, horizon]` has a closed form.
 
-use crate::autopilot::NeighbourReport;
+use crate::autopilot::{GATE_FLOOR_M, NeighbourReport, VELOCITY_PLAUSIBLE_FACTOR};
 use crate::geometry::{Vec3, ZERO3, clampf, is_finite3};
 use crate::mission::{Mission, SchedulePoint};
 
@@ -51,6 +51,21 @@ pub fn on_schedule(points: &[SchedulePoint], t: f32) -> Option<(Vec3, Vec3)> {
     Some((a.pos + vel * (t - a.t), vel))
 }
 
+/// Whether a neighbour report may be used at mission time `t`: its id is another vehicle of
+/// this fleet, its values are finite, its speed is one a vehicle of the fleet can fly
+/// (see [`crate::autopilot::VELOCITY_PLAUSIBLE_FACTOR`]), and it is at most the lost-link timeout
+/// old and not from the future.
+pub fn report_valid(m: &Mission, rep: &NeighbourReport, t: f32) -> bool {
+    let age = t - rep.t;
+    let v_max = VELOCITY_PLAUSIBLE_FACTOR * m.profile.vmax + GATE_FLOOR_M;
+    rep.vehicle < m.fleet_size
+        && rep.vehicle != m.vehicle_id
+        && is_finite3(&rep.pos)
+        && is_finite3(&rep.vel)
+        && rep.vel.norm() <= v_max
+        && (0.0..=m.failsafe.lost_link_timeout).contains(&age)
+}
+
 /// The closest predicted approach to any neighbour not in `lost` (bitmask of vehicle ids),
 /// with the own vehicle at `pos` moving at `vel`, at mission time `t`.
 pub fn predict(
@@ -62,7 +77,6 @@ pub fn predict(
     t: f32,
 ) -> Option<Approach> {
     let horizon = m.failsafe.horizon;
-    let stale = m.failsafe.lost_link_timeout;
     let mut best: Option<Approach> = None;
     let mut consider = |vehicle: u8, npos: Vec3, nvel: Vec3| {
         let r = npos - pos;
@@ -79,13 +93,10 @@ pub fn predict(
     let mut reported: u16 = 0;
     for rep in reports {
         let bit = 1u16.checked_shl(u32::from(rep.vehicle)).unwrap_or(0);
+        if !report_valid(m, rep, t) || lost & bit != 0 {
+            continue;
+        }
         let age = t - rep.t;
-        if rep.vehicle == m.vehicle_id || lost & bit != 0 || !(0.0..=stale).contains(&age) {
-            continue;
-        }
-        if !(is_finite3(&rep.pos) && is_finite3(&rep.vel)) {
-            continue;
-        }
         reported |= bit;
         consider(rep.vehicle, rep.pos + rep.vel * age, rep.vel);
     }

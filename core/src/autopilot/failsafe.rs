@@ -93,9 +93,17 @@ impl Autopilot {
         }
         // Keep what the transit needs before the route buffer is overwritten.
         let dep = self.departure(t, pos);
-        let loaded = mission::contingency_at(input.blob, &index, k, &mut self.mission.route);
-        let ok = matches!(loaded, Ok(true))
-            && replan::rotate_to_nearest(&mut self.mission.route, &dep.ahead.pos).is_ok()
+        let profile = self.mission.profile;
+        let loaded =
+            mission::contingency_at(input.blob, &index, k, &profile, &mut self.mission.route);
+        if !matches!(loaded, Ok(true)) {
+            // Unreadable, foreign or failing the pre-flight checks: the schedule was validated
+            // before it was copied, so the route being flown is intact; keep flying it.
+            self.events
+                .push(t, EventKind::ContingencyMissing { lost: k });
+            return false;
+        }
+        let ok = replan::rotate_to_nearest(&mut self.mission.route, &dep.ahead.pos).is_ok()
             && replan::prefix_transit(&mut self.mission, &mut self.planner, &dep, t).is_ok();
         if !ok {
             // The route buffer may be partly overwritten: the only safe route left is home.

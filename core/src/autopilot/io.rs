@@ -53,6 +53,13 @@ pub struct Alarms {
     pub conflict: bool,
     /// A command or contingency could not be carried out.
     pub command_failed: bool,
+    /// This step's fix failed the innovation gate (not finite, implausible, or a jump).
+    pub fix_rejected: bool,
+    /// The launch waits for a trusted fix.
+    pub launch_held: bool,
+    /// A neighbour report was ignored (unknown or own id, not finite, too old or from the
+    /// future).
+    pub neighbour_rejected: bool,
 }
 
 /// A command from the ground or the fleet.

@@ -5,7 +5,7 @@
 //! state, alarms). The same code runs in the firmware, the simulator and unit tests.
 
 use crate::events::{Event, EventKind, EventLog};
-use crate::geometry::{self, Vec3, ZERO3, clampf, flat, is_finite3};
+use crate::geometry::{self, Vec3, ZERO3, clampf, flat};
 use crate::margin::MarginMonitor;
 
 /// How long the margin must stay at `Breach` before the breach failsafe acts, s: longer than a
@@ -19,9 +19,15 @@ use crate::route::RoutePlanner;
 use crate::separation;
 use crate::tracker::Tracker;
 
+mod estimate;
 mod failsafe;
 mod hold;
 mod io;
+
+pub use estimate::{
+    GATE_FLOOR_M, GATE_MAX_DRIFT_M, GATE_SIGMAS, PREFLIGHT_STEADY_S, VELOCITY_PLAUSIBLE_FACTOR,
+};
+use estimate::FixGate;
 
 pub use io::{Alarms, Command, FlightState, MarginLevel, NeighbourReport, StepInput, StepOutput};
 
@@ -86,8 +92,8 @@ pub struct Autopilot {
     /// Whether the reference altitude is overridden by the fallback layer.
     layer_override: bool,
     link_lost: bool,
-    /// Mission time of the last fresh position update.
-    last_fix: Option<f32>,
+    /// The innovation gate of the position fixes.
+    gate: FixGate,
     /// Mission time the route started (PreFlight → Follow).
     started_at: Option<f32>,
     /// The current estimate (input, or dead-reckoned through a link gap).
@@ -139,7 +145,7 @@ impl Autopilot {
             breach_since: None,
             layer_override: false,
             link_lost: false,
-            last_fix: None,
+            gate: FixGate::new(),
             started_at: None,
             est: (ZERO3, ZERO3),
             u_last: ZERO3,
@@ -196,7 +202,11 @@ impl Autopilot {
         self.breach_since = None;
         self.layer_override = false;
         self.link_lost = false;
-        self.last_fix = None;
+        self.gate = FixGate::new();
+        self.est = (
+            self.mission.route.first().map_or(ZERO3, |w| w.pos),
+            ZERO3,
+        );
         self.started_at = None;
         self.u_last = ZERO3;
         self.lost = 0;
@@ -262,12 +272,13 @@ impl Autopilot {
         let mut alarms = Alarms::default();
         if self.state == FlightState::Rejected || !t.is_finite() {
             alarms.blob_rejected = self.state == FlightState::Rejected;
-            return self.idle_output(input, alarms);
+            return self.idle_output(alarms);
         }
 
         // 1. Position estimate and link monitor (dead-reckon through short gaps).
         let (pos, vel) = self.estimate(input);
         alarms.lost_link = self.link_lost;
+        alarms.fix_rejected = input.fresh && self.gate.rejecting;
 
         // 2. Commands.
         if let Some(c) = input.command {
@@ -286,8 +297,17 @@ impl Autopilot {
         // 4. Reference.
         let mut r = self.reference_point(t);
         if self.state == FlightState::PreFlight && r.phase != Phase::Before {
-            self.started_at = Some(t);
-            self.set_state(t, FlightState::Follow);
+            if self.fix_ready(t) {
+                self.started_at = Some(t);
+                self.set_state(t, FlightState::Follow);
+            } else {
+                // No trusted fix yet: hold the launch, and re-time the route from the moment
+                // the launch happens.
+                let t0 = self.mission.route.first().map_or(0.0, |w| w.t);
+                self.time_offset = t - t0;
+                alarms.launch_held = true;
+                r = self.reference_point(t);
+            }
         }
         let leg = self.leg_index(r.phase);
 
@@ -345,6 +365,10 @@ impl Autopilot {
             &vel,
             t,
         );
+        alarms.neighbour_rejected = input
+            .neighbours
+            .iter()
+            .any(|n| !separation::report_valid(&self.mission, n, t));
         let predicted_separation = approach.map_or(f32::INFINITY, |a| a.distance);
         let conflict = predicted_separation < self.mission.failsafe.separation;
         alarms.conflict = conflict;
@@ -385,10 +409,10 @@ impl Autopilot {
         }
     }
 
-    fn idle_output(&self, input: &StepInput<'_>, alarms: Alarms) -> StepOutput {
+    fn idle_output(&self, alarms: Alarms) -> StepOutput {
         StepOutput {
             velocity_setpoint: ZERO3,
-            reference: input.position,
+            reference: self.est.0,
             reference_velocity: ZERO3,
             state: self.state,
             alarms,
@@ -402,42 +426,6 @@ impl Autopilot {
     /// Whether the vehicle is on its route (where failsafes apply) rather than already in one.
     fn is_flying_route(&self) -> bool {
         matches!(self.state, FlightState::Follow | FlightState::Fallback)
-    }
-
-    /// The position estimate: the input when fresh; otherwise dead reckoning with the vehicle
-    /// line of Eq. (4) driven by our own last setpoint (the vehicle's autopilot keeps following
-    /// it), from the last estimate.
-    fn estimate(&mut self, input: &StepInput<'_>) -> (Vec3, Vec3) {
-        let t = input.t;
-        let dt = (t - self.last_t).clamp(0.0, 1.0);
-        self.last_t = t;
-        let valid = is_finite3(&input.position) && is_finite3(&input.velocity);
-        if input.fresh && valid {
-            if self.link_lost {
-                self.link_lost = false;
-                self.events.push(t, EventKind::LinkRestored);
-            }
-            self.last_fix = Some(t);
-            self.est = (input.position, input.velocity);
-            return self.est;
-        }
-        let since = self.last_fix.unwrap_or(self.started_at.unwrap_or(t));
-        if !self.link_lost
-            && self.state != FlightState::PreFlight
-            && t - since > self.mission.failsafe.lost_link_timeout
-        {
-            self.link_lost = true;
-            self.events.push(t, EventKind::LinkLost);
-            warn!("link lost");
-        }
-        if self.last_fix.is_none() {
-            return (input.position, ZERO3);
-        }
-        let (p, v) = self.est;
-        let tau_v = self.mission.profile.tau_v.max(1e-3);
-        let dv = (self.u_last - v) * (dt / tau_v);
-        self.est = (p + v * dt, v + dv);
-        self.est
     }
 
     /// The reference at mission time `t`, honouring holds and the hold time offset.

@@ -4,7 +4,7 @@ use heapless::Vec;
 use serde::{Serialize, de::DeserializeOwned};
 
 use super::error::{DecodeError, EncodeError, Problem, Section, ValidationError};
-use super::types::{Contingency, ContingencyIndex, Mission, Waypoint};
+use super::types::{Contingency, ContingencyIndex, Mission, VehicleProfile, Waypoint};
 use super::validate;
 use crate::config::{MAX_BLOB_BYTES, MAX_CONTINGENCIES, MAX_WAYPOINTS};
 
@@ -181,6 +181,14 @@ fn contingency_index(i: usize, j: usize) -> u32 {
     to_u32(i.saturating_mul(65536).saturating_add(j))
 }
 
+/// The CRC stored in the header of a blob whose header [`payload`] accepted.
+fn stored_crc(blob: &[u8]) -> u32 {
+    match blob.get(12..HEADER_LEN) {
+        Some(&[a, b, c, d]) => u32::from_le_bytes([a, b, c, d]),
+        _ => 0,
+    }
+}
+
 /// Checks the header and CRC; returns the payload.
 fn payload(blob: &[u8]) -> Result<&[u8], DecodeError> {
     let got = to_u32(blob.len());
@@ -286,6 +294,7 @@ pub fn decode_into(blob: &[u8], m: &mut Mission) -> Result<(), DecodeError> {
     }
     m.contingencies.count = u8::try_from(count).unwrap_or(u8::MAX);
     m.contingencies.offset = offset;
+    m.contingencies.crc = stored_crc(blob);
     if r.remaining() != 0 {
         return Err(DecodeError::TrailingBytes(to_u32(r.remaining())));
     }
@@ -302,7 +311,7 @@ pub fn contingency(
     lost: u8,
     out: &mut Vec<Waypoint, MAX_WAYPOINTS>,
 ) -> Result<bool, DecodeError> {
-    contingency_at(blob, &m.contingencies, lost, out)
+    contingency_at(blob, &m.contingencies, lost, &m.profile, out)
 }
 
 /// As [`contingency`], given only the mission's contingency index (so `out` may be the
@@ -311,23 +320,70 @@ pub fn contingency_at(
     blob: &[u8],
     index: &ContingencyIndex,
     lost: u8,
+    profile: &VehicleProfile,
     out: &mut Vec<Waypoint, MAX_WAYPOINTS>,
 ) -> Result<bool, DecodeError> {
     let s = Section::Contingencies;
     if lost >= 16 || index.covered & (1u16 << lost) == 0 {
         return Ok(false);
     }
+    // The blob must be the one validated before takeoff, still intact.
+    payload(blob)?;
+    let got = stored_crc(blob);
+    if got != index.crc {
+        return Err(DecodeError::ForeignBlob {
+            validated: index.crc,
+            got,
+        });
+    }
     let start = usize::try_from(index.offset).unwrap_or(usize::MAX);
     let buf = blob.get(start..).ok_or(DecodeError::Malformed(s))?;
+    // Validate the whole schedule first, then copy it: a schedule that fails its checks leaves
+    // `out` (the route being flown) untouched.
+    if !stream_contingency(buf, lost, profile, |_| Ok(()))? {
+        return Ok(false);
+    }
+    out.clear();
+    stream_contingency(buf, lost, profile, |w| {
+        out.push(w).map_err(|_| DecodeError::Malformed(s))
+    })
+}
+
+/// Finds the schedule for `lost` in the contingency section `buf`, checks every waypoint with the
+/// pre-flight checks and hands each to `sink`. Returns whether the schedule exists.
+fn stream_contingency(
+    buf: &[u8],
+    lost: u8,
+    profile: &VehicleProfile,
+    mut sink: impl FnMut(Waypoint) -> Result<(), DecodeError>,
+) -> Result<bool, DecodeError> {
+    let s = Section::Contingencies;
     let mut r = Reader { buf, pos: 0 };
     let count = r.count(s, MAX_CONTINGENCIES)?;
-    for _ in 0..count {
+    for i in 0..count {
         let who: u8 = r.take(s)?;
+        let n = r.count(s, MAX_WAYPOINTS)?;
         if who == lost {
-            r.seq(s, out)?;
+            if n < 2 {
+                return Err(DecodeError::Invalid(ValidationError {
+                    section: s,
+                    index: contingency_index(i, n),
+                    field: "len",
+                    problem: Problem::TooShort,
+                }));
+            }
+            let mut prev: Option<Waypoint> = None;
+            for j in 0..n {
+                let w: Waypoint = r.take(s)?;
+                validate::waypoint(s, j, &w, prev.as_ref(), profile).map_err(|mut e| {
+                    e.index = contingency_index(i, j);
+                    e
+                })?;
+                sink(w)?;
+                prev = Some(w);
+            }
             return Ok(true);
         }
-        let n = r.count(s, MAX_WAYPOINTS)?;
         for _ in 0..n {
             let _: Waypoint = r.take(s)?;
         }

@@ -120,6 +120,13 @@ pub enum DecodeError {
     TrailingBytes(u32),
     /// A value is out of range.
     Invalid(ValidationError),
+    /// A contingency was read from a blob other than the one validated before takeoff.
+    ForeignBlob {
+        /// CRC of the blob validated before takeoff.
+        validated: u32,
+        /// CRC of the blob given now.
+        got: u32,
+    },
 }
 
 /// Why a mission could not be encoded.
@@ -210,6 +217,10 @@ impl fmt::Display for DecodeError {
             ),
             Self::TrailingBytes(n) => write!(f, "{n} unexpected bytes after the last section"),
             Self::Invalid(e) => write!(f, "invalid value: {e}"),
+            Self::ForeignBlob { validated, got } => write!(
+                f,
+                "blob {got:#010x} is not the blob {validated:#010x} validated before takeoff"
+            ),
         }
     }
 }

@@ -259,6 +259,9 @@ pub struct ContingencyIndex {
     pub offset: u32,
     /// Bitmask of vehicle ids whose loss is covered.
     pub covered: u16,
+    /// CRC-32 of the blob validated before takeoff: a schedule is read on demand only from
+    /// that same blob.
+    pub crc: u32,
 }
 
 /// The schedule to fly when vehicle `lost` is lost. Times are relative: the first waypoint has
@@ -364,6 +367,7 @@ impl Mission {
                 count: 0,
                 offset: 0,
                 covered: 0,
+                crc: 0,
             },
         }
     }
