@@ -34,5 +34,9 @@ pub const MAX_CONTINGENCIES: usize = MAX_VEHICLES;
 /// Largest blob the core accepts (flash): header + mission at full capacity + every contingency.
 pub const MAX_BLOB_BYTES: usize = 512 * 1024;
 
+/// Latest mission time a route or schedule may reach, s (13.9 h: beyond the endurance of any
+/// vehicle the planner serves, and far inside `f32` precision at the control period).
+pub const MAX_MISSION_TIME_S: f32 = 5.0e4;
+
 /// Entries of the event ring buffer ([`crate::autopilot::Autopilot::events`]). RAM: 12 B each.
 pub const MAX_EVENTS: usize = 32;

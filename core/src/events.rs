@@ -61,6 +61,11 @@ pub enum EventKind {
         /// Distance of the fix from the prediction, m (∞ for a non-finite fix).
         distance: f32,
     },
+    /// The mission clock jumped and stayed discontinuous, and was adopted.
+    ClockAdopted {
+        /// The jump, s.
+        jump: f32,
+    },
     /// A return-to-base route was planned on the roadmap.
     ReturnPlanned {
         /// Roadmap nodes on the path.

@@ -240,6 +240,16 @@ pub fn prefix_transit(
             nodes = nodes.saturating_add(1);
         }
     }
+    // A fixed-wing cannot change altitude standing still: a transit that ends right above or
+    // below the route's first waypoint flies the altitude change along its last leg instead.
+    if route.len() > n0 + 1
+        && let [.., prev, end] = route.as_mut_slice()
+        && (end.pos.xy() - first.pos.xy()).norm() <= SAME_POINT
+    {
+        end.pos.z = first.pos.z;
+        end.t = prev.t + (end.pos - prev.pos).norm() / speed;
+        last = Some((end.t, end.pos));
+    }
     let (tl, pl) = last.ok_or(RouteError::Unreachable)?;
     let arrive = tl + (pl - first.pos).norm() / speed;
     if let Some(head) = route.get_mut(..n0) {

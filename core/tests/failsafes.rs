@@ -38,6 +38,23 @@ struct World {
     commands: Vec<(f32, Command)>,
     /// A neighbour flying a straight line: (id, position at t0, velocity, t0, t1 of reports).
     neighbour: Option<Straight>,
+    /// The GPS fault in the time window `[t0, t1)`.
+    fault: Option<(f32, f32, Fault)>,
+    /// A report with vehicle id 255 at the vehicle's own position, every step.
+    rogue_neighbour: bool,
+    /// The mission clock given to the core is off by `shift` in `[t0, t1)`: (t0, t1, shift).
+    clock_shift: Option<(f32, f32, f32)>,
+    /// From this time on, the blob handed to the core is this one.
+    blob_from: Option<(f32, Vec<u8>)>,
+}
+
+/// What a faulty receiver reports.
+#[derive(Clone, Copy)]
+enum Fault {
+    /// Position and velocity NaN.
+    Nan,
+    /// The true position shifted by this offset.
+    Offset([f32; 3]),
 }
 
 struct Run {
@@ -48,6 +65,8 @@ struct Run {
     min_neighbour_distance: f32,
     done_at: Option<f32>,
     ap: Autopilot,
+    /// Largest distance of the true vehicle from the square's outline, m.
+    max_off_route: f32,
 }
 
 fn fly(
@@ -67,6 +86,7 @@ fn fly(
         min_neighbour_distance: f32::INFINITY,
         done_at: None,
         ap: Autopilot::from_blob(&blob),
+        max_off_route: 0.0,
     };
     let period = m.profile.period;
     let mut kicked = false;
@@ -108,15 +128,40 @@ fn fly(
                 run.min_neighbour_distance = run.min_neighbour_distance.min(d);
             }
         }
+        if world.rogue_neighbour {
+            reports.push(NeighbourReport {
+                vehicle: 255,
+                pos: veh.x,
+                vel: veh.v,
+                t,
+            });
+        }
         let fresh = !world.silent.is_some_and(|(a, b)| t >= a && t < b);
+        let (mut position, mut velocity) = (veh.x, veh.v);
+        match world.fault {
+            Some((a, b, Fault::Nan)) if t >= a && t < b => {
+                position = Vec3::repeat(f32::NAN);
+                velocity = Vec3::repeat(f32::NAN);
+            }
+            Some((a, b, Fault::Offset(d))) if t >= a && t < b => position += Vec3::from(d),
+            _ => {}
+        }
+        let blob_now = match &world.blob_from {
+            Some((tb, b)) if t >= *tb => b.as_slice(),
+            _ => blob.as_slice(),
+        };
+        let t_core = match world.clock_shift {
+            Some((a, b, shift)) if t >= a && t < b => t + shift,
+            _ => t,
+        };
         let input = StepInput {
-            t,
-            position: veh.x,
-            velocity: veh.v,
+            t: t_core,
+            position,
+            velocity,
             fresh,
             command,
             neighbours: &reports,
-            blob: &blob,
+            blob: blob_now,
         };
         let out = ap.step(&input);
         if run.states.last() != Some(&out.state) {
@@ -126,12 +171,38 @@ fn fly(
             run.done_at = Some(t);
         }
         run.max_margin = run.max_margin.max(out.alarms.margin);
+        assert!(
+            out.velocity_setpoint.iter().all(|c| c.is_finite())
+                && out.velocity_setpoint.norm() <= m.profile.vmax + 1e-3,
+            "setpoint {:?} at t = {t}",
+            out.velocity_setpoint
+        );
         veh.step(&out.velocity_setpoint);
         run.track.push((t, veh.x.into()));
+        run.max_off_route = run.max_off_route.max(off_square(veh.x.into()));
     }
     run.events = ap.events().map(|e| e.kind).collect();
     run.ap = ap;
     run
+}
+
+/// Distance of `p` (horizontally) from the outline of the 50 m square or the base leg.
+fn off_square(p: [f32; 3]) -> f32 {
+    let seg = |a: [f32; 2], b: [f32; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let s = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        ((p[0] - a[0] - s * dx).powi(2) + (p[1] - a[1] - s * dy).powi(2)).sqrt()
+    };
+    [
+        ([0.0, 0.0], [50.0, 0.0]),
+        ([50.0, 0.0], [50.0, 50.0]),
+        ([50.0, 50.0], [0.0, 50.0]),
+        ([0.0, 50.0], [0.0, 0.0]),
+        ([0.0, 0.0], [-20.0, 0.0]),
+    ]
+    .iter()
+    .map(|&(a, b)| seg(a, b))
+    .fold(f32::INFINITY, f32::min)
 }
 
 fn has(events: &[EventKind], f: impl Fn(&EventKind) -> bool) -> bool {
@@ -562,4 +633,182 @@ fn two_cores_head_on_only_the_higher_id_changes_layer() {
         "{ev:?}"
     );
     assert!(min_d >= 10.0, "separation {min_d}");
+}
+
+/// docs/method.md, Onboard estimate: until the first fix is accepted the core neither trusts
+/// nor flies on what the receiver says; the launch waits for a steady run of good fixes and
+/// the route is re-timed from the launch.
+#[test]
+fn nan_fixes_before_the_first_valid_fix_delay_the_launch_then_the_mission_completes() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        fault: Some((0.0, 3.0, Fault::Nan)),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 45.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::FixRejected { distance } if distance.is_infinite()
+    )));
+    assert!(
+        run.ap.fixes_rejected() as f32 >= 2.9 / m.profile.period,
+        "{}",
+        run.ap.fixes_rejected()
+    );
+    // Launch at 3 s + PREFLIGHT_STEADY_S instead of 1 s: the 25 s circuit ends 3 s late.
+    let done = run.done_at.unwrap();
+    assert!((28.5..30.5).contains(&done), "done at {done}");
+    assert!(near(final_pos(&run), [0.0, 0.0, 30.0], 2.0));
+    assert!(run.max_off_route < 2.0, "off route {}", run.max_off_route);
+}
+
+/// A receiver that starts reporting 1 km east at t = 9 s and never recovers: every fix is
+/// rejected, the vehicle dead-reckons, and the lost-link failsafe takes it home.
+#[test]
+fn persistent_one_km_offset_is_rejected_and_the_lost_link_failsafe_returns_home() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        fault: Some((9.0, f32::INFINITY, Fault::Offset([1000.0, 0.0, 0.0]))),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 70.0);
+    assert_eq!(run.states, [PreFlight, Follow, Return, Done]);
+    let rejected = run
+        .events
+        .iter()
+        .position(|e| matches!(e, EventKind::FixRejected { distance } if *distance > 900.0))
+        .expect("the jump is rejected");
+    let lost = run
+        .events
+        .iter()
+        .position(|e| matches!(e, EventKind::LinkLost))
+        .expect("no accepted fix for the timeout is a lost link");
+    assert!(rejected < lost);
+    assert!(near(final_pos(&run), [-20.0, 0.0, 30.0], 2.5));
+    assert!(run.max_off_route < 3.0, "off route {}", run.max_off_route);
+}
+
+/// A half-second glitch of 1 km: rejected, flown through on dead reckoning, mission complete.
+#[test]
+fn transient_one_km_jump_is_flown_through() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        fault: Some((9.0, 9.5, Fault::Offset([0.0, 1000.0, 0.0]))),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::FixRejected { .. }
+    )));
+    assert!(!has(&run.events, |e| matches!(e, EventKind::LinkLost)));
+    // Every fix of the glitch, 0.5 s at the control period, and no other.
+    let glitch = (0.5 / m.profile.period).round() as u32;
+    assert_eq!(run.ap.fixes_rejected(), glitch);
+    assert!(near(final_pos(&run), [0.0, 0.0, 30.0], 2.0));
+    assert!(run.max_off_route < 2.0, "off route {}", run.max_off_route);
+}
+
+/// A report from vehicle 255 (not in the 3-vehicle fleet) at the vehicle's own position, all
+/// flight long: ignored, so no layer change.
+#[test]
+fn neighbour_report_with_an_unknown_id_is_ignored() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        rogue_neighbour: true,
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert!(!has(&run.events, |e| matches!(
+        e,
+        EventKind::ConflictPredicted { .. }
+    )));
+    assert!(near(final_pos(&run), [0.0, 0.0, 30.0], 2.0));
+}
+
+/// The blob handed to the core after takeoff is not the one it validated: a contingency with
+/// NaN times (sealed with a correct CRC), or the validated blob with a flipped byte. Either
+/// way the schedule is refused, and the route being flown is kept and completed.
+#[test]
+fn corrupted_contingency_at_the_switch_keeps_the_route_and_completes() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let good = common::contingency_for(2);
+    let mut bad = good.clone();
+    bad.route[2].t = f32::NAN;
+    let foreign = common::seal(&common::raw_sections(&m, &[bad]));
+    let mut flipped = common::encode(&m, std::slice::from_ref(&good));
+    let last = flipped.len() - 1;
+    flipped[last] ^= 0x40;
+    for blob in [foreign, flipped] {
+        let w = World {
+            commands: vec![(10.0, Command::VehicleLost(2))],
+            blob_from: Some((5.0, blob)),
+            ..Default::default()
+        };
+        let run = fly(&m, std::slice::from_ref(&good), &w, 40.0);
+        assert_eq!(run.states, [PreFlight, Follow, Done]);
+        assert!(has(&run.events, |e| matches!(
+            e,
+            EventKind::ContingencyMissing { lost: 2 }
+        )));
+        assert!(!has(&run.events, |e| matches!(
+            e,
+            EventKind::Contingency { .. }
+        )));
+        assert_eq!(run.ap.mission().route.len(), m.route.len());
+        assert!(near(final_pos(&run), [0.0, 0.0, 30.0], 2.0));
+    }
+}
+
+/// A 0.3 s clock glitch of +1000 s mid-flight: the core counts its own periods through it, and
+/// the mission ends on time.
+#[test]
+fn clock_glitch_is_flown_through_on_the_own_count() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        clock_shift: Some((9.0, 9.3, 1000.0)),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert_eq!(
+        run.ap.clock_steps_refused(),
+        (0.3 / m.profile.period).round() as u32
+    );
+    assert!(!has(&run.events, |e| matches!(
+        e,
+        EventKind::ClockAdopted { .. }
+    )));
+    let done = run.done_at.unwrap();
+    assert!((25.5..27.0).contains(&done), "done at {done}");
+    assert!(run.max_off_route < 2.0, "off route {}", run.max_off_route);
+}
+
+/// The clock is reset 5 s back at t = 9 s for good: after the adoption delay the new clock is
+/// adopted, the route goes on from where it was (no jump back along the route), and the
+/// mission completes 5 s later on the new clock.
+#[test]
+fn clock_reset_is_adopted_and_the_route_goes_on() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let w = World {
+        clock_shift: Some((9.0, f32::INFINITY, -5.0)),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert!(has(&run.events, |e| matches!(
+        e,
+        EventKind::ClockAdopted { jump } if (*jump + 5.0).abs() < 0.05
+    )));
+    assert_eq!(
+        run.ap.clock_steps_refused(),
+        u32::from(sortie_core::autopilot::CLOCK_REBASE_STEPS)
+    );
+    // Done at 26 s of route time, which is 26 s on the true clock of the test.
+    let done = run.done_at.unwrap();
+    assert!((25.5..27.0).contains(&done), "done at {done}");
+    assert!(run.max_off_route < 2.0, "off route {}", run.max_off_route);
 }

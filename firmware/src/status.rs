@@ -92,6 +92,16 @@ pub fn event_line(e: &Event) -> (u8, StatusLine) {
             l.str("link restored");
             severity::INFO
         }
+        EventKind::FixRejected { distance } => {
+            l.str("fix rejected d=");
+            l.f32(distance, 1);
+            severity::WARNING
+        }
+        EventKind::ClockAdopted { jump } => {
+            l.str("clock adopted jump=");
+            l.f32(jump, 2);
+            severity::WARNING
+        }
         EventKind::ReturnPlanned { nodes, length } => {
             l.str("return nodes=").u64(u64::from(nodes)).str(" len=");
             l.f32(length, 0);

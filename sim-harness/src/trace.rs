@@ -225,6 +225,16 @@ pub fn describe(e: &Event) -> (&'static str, String, Option<u8>) {
         ),
         EventKind::LinkLost => ("link_lost", String::new(), None),
         EventKind::LinkRestored => ("link_restored", String::new(), None),
+        EventKind::FixRejected { distance } => (
+            "fix_rejected",
+            format!("fix {distance:.1} m from the prediction"),
+            None,
+        ),
+        EventKind::ClockAdopted { jump } => (
+            "clock_adopted",
+            format!("mission clock jumped {jump:.3} s"),
+            None,
+        ),
         EventKind::ReturnPlanned { nodes, length } => (
             "return_planned",
             format!("{nodes} roadmap nodes, {length:.1} m"),

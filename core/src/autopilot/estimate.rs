@@ -11,7 +11,8 @@
 //! gust, a kick) is re-acquired after about `distance / vmax` seconds; a fix that jumped farther
 //! than the vehicle could have flown since the last good one (a GPS glitch, a spoofed or biased
 //! receiver) never is. Until the first accepted fix the prediction is the launch point: the core
-//! never flies on an input it has not checked. Rejected fixes are counted and alarmed; after
+//! never flies on an input it has not checked, and before launch every fix is gated against the
+//! launch point (the vehicle stands there). Rejected fixes are counted and alarmed; after
 //! the lost-link timeout without an accepted fix the lost-link failsafe acts, and the first
 //! accepted fix afterwards restores the link.
 
@@ -47,6 +48,11 @@ pub(super) struct FixGate {
     pub rejected_preflight: bool,
     /// Mission time since which fixes have been accepted without a rejection in between.
     pub steady_since: Option<f32>,
+    /// Where the vehicle stands before launch: the first waypoint of the route as loaded
+    /// (a reversal or contingency before launch does not move the vehicle).
+    pub launch_point: Vec3,
+    /// Half-width of the corridor at the launch point, m.
+    pub launch_half_width: f32,
 }
 
 impl FixGate {
@@ -58,7 +64,17 @@ impl FixGate {
             rejecting: false,
             rejected_preflight: false,
             steady_since: None,
+            launch_point: ZERO3,
+            launch_half_width: 0.0,
         }
+    }
+
+    /// A fresh gate for a vehicle standing at `launch_point`.
+    pub const fn at(launch_point: Vec3, launch_half_width: f32) -> Self {
+        let mut g = Self::new();
+        g.launch_point = launch_point;
+        g.launch_half_width = launch_half_width;
+        g
     }
 }
 
@@ -90,14 +106,19 @@ impl Autopilot {
     /// driven by our own last setpoint (the vehicle's autopilot keeps following it), from the
     /// last estimate; the launch point before the first accepted fix.
     fn predict(&self, dt: f32) -> (Vec3, Vec3) {
-        if self.gate.last_accept.is_none() {
-            let launch = self.mission.route.first().map_or(ZERO3, |w| w.pos);
-            return (launch, ZERO3);
+        if self.on_ground() {
+            return (self.gate.launch_point, ZERO3);
         }
         let (p, v) = self.est;
         let tau_v = self.mission.profile.tau_v.max(1e-3);
         let dv = (self.u_last - v) * (dt / tau_v);
         (p + v * dt, v + dv)
+    }
+
+    /// Whether the vehicle stands at its launch point: before launch, or before any fix was
+    /// accepted.
+    fn on_ground(&self) -> bool {
+        self.gate.last_accept.is_none() || self.state == FlightState::PreFlight
     }
 
     /// Whether a fresh fix passes the gate around `predicted`.
@@ -111,13 +132,11 @@ impl Autopilot {
             return false;
         }
         let since = self.gate.last_accept.map_or(0.0, |t0| input.t - t0);
-        let radius = match self.gate.last_accept {
-            // The first fix must be at the launch point, within the first corridor.
-            None => {
-                self.gate_radius(0.0)
-                    + self.mission.route.first().map_or(0.0, |w| w.half_width)
-            }
-            Some(_) => self.gate_radius(since),
+        let radius = if self.on_ground() {
+            // Before launch every fix must be at the launch point, within the first corridor.
+            self.gate_radius(0.0) + self.gate.launch_half_width
+        } else {
+            self.gate_radius(since)
         };
         (input.position - predicted).norm() <= radius
     }
@@ -176,7 +195,11 @@ impl Autopilot {
             self.events.push(
                 input.t,
                 EventKind::FixRejected {
-                    distance: if jump.is_finite() { jump } else { f32::INFINITY },
+                    distance: if jump.is_finite() {
+                        jump
+                    } else {
+                        f32::INFINITY
+                    },
                 },
             );
             warn!("fix rejected");

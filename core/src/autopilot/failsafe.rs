@@ -93,6 +93,13 @@ impl Autopilot {
         }
         // Keep what the transit needs before the route buffer is overwritten.
         let dep = self.departure(t, pos);
+        // Before launch the new route keeps the planned launch time (a held launch re-times
+        // it when it goes); in flight it starts now.
+        let preflight = self.state == FlightState::PreFlight;
+        let t_start = match self.mission.route.first() {
+            Some(w) if preflight => w.t,
+            _ => t,
+        };
         let profile = self.mission.profile;
         let loaded =
             mission::contingency_at(input.blob, &index, k, &profile, &mut self.mission.route);
@@ -104,7 +111,7 @@ impl Autopilot {
             return false;
         }
         let ok = replan::rotate_to_nearest(&mut self.mission.route, &dep.ahead.pos).is_ok()
-            && replan::prefix_transit(&mut self.mission, &mut self.planner, &dep, t).is_ok();
+            && replan::prefix_transit(&mut self.mission, &mut self.planner, &dep, t_start).is_ok();
         if !ok {
             // The route buffer may be partly overwritten: the only safe route left is home.
             self.events
@@ -124,7 +131,7 @@ impl Autopilot {
         self.reference = Reference::new();
         self.time_offset = 0.0;
         self.hold = None;
-        if self.state != FlightState::PreFlight {
+        if !preflight {
             self.set_state(t, FlightState::Follow);
         }
         true

@@ -60,6 +60,9 @@ pub struct Alarms {
     /// A neighbour report was ignored (unknown or own id, not finite, too old or from the
     /// future).
     pub neighbour_rejected: bool,
+    /// This step's mission time was not finite, out of range or discontinuous: the step was
+    /// computed at the core's own count of control periods instead.
+    pub clock_refused: bool,
 }
 
 /// A command from the ground or the fleet.

@@ -19,15 +19,18 @@ use crate::route::RoutePlanner;
 use crate::separation;
 use crate::tracker::Tracker;
 
+mod clock;
 mod estimate;
 mod failsafe;
 mod hold;
 mod io;
 
+use clock::ClockGuard;
+pub use clock::{CLOCK_MAX_S, CLOCK_MAX_STEP_S, CLOCK_REBASE_STEPS};
+use estimate::FixGate;
 pub use estimate::{
     GATE_FLOOR_M, GATE_MAX_DRIFT_M, GATE_SIGMAS, PREFLIGHT_STEADY_S, VELOCITY_PLAUSIBLE_FACTOR,
 };
-use estimate::FixGate;
 
 pub use io::{Alarms, Command, FlightState, MarginLevel, NeighbourReport, StepInput, StepOutput};
 
@@ -94,6 +97,8 @@ pub struct Autopilot {
     link_lost: bool,
     /// The innovation gate of the position fixes.
     gate: FixGate,
+    /// The launch was due but waited for a trusted fix.
+    launch_held: bool,
     /// Mission time the route started (PreFlight → Follow).
     started_at: Option<f32>,
     /// The current estimate (input, or dead-reckoned through a link gap).
@@ -101,6 +106,8 @@ pub struct Autopilot {
     /// The last velocity setpoint sent.
     u_last: Vec3,
     last_t: f32,
+    /// The mission clock guard.
+    clock: ClockGuard,
     lost: u16,
 }
 
@@ -146,10 +153,12 @@ impl Autopilot {
             layer_override: false,
             link_lost: false,
             gate: FixGate::new(),
+            launch_held: false,
             started_at: None,
             est: (ZERO3, ZERO3),
             u_last: ZERO3,
             last_t: 0.0,
+            clock: ClockGuard::new(),
             lost: 0,
         }
     }
@@ -202,17 +211,22 @@ impl Autopilot {
         self.breach_since = None;
         self.layer_override = false;
         self.link_lost = false;
-        self.gate = FixGate::new();
-        self.est = (
-            self.mission.route.first().map_or(ZERO3, |w| w.pos),
-            ZERO3,
-        );
         self.started_at = None;
         self.u_last = ZERO3;
         self.lost = 0;
         if self.mission.launch == LaunchDirection::Reversed {
             replan::reverse(&mut self.mission.route);
         }
+        let (launch, half_width) = self
+            .mission
+            .route
+            .first()
+            .map_or((ZERO3, 0.0), |w| (w.pos, w.half_width));
+        self.gate = FixGate::at(launch, half_width);
+        self.launch_held = false;
+        self.clock = ClockGuard::new();
+        self.last_t = 0.0;
+        self.est = (launch, ZERO3);
     }
 
     /// The current state.
@@ -268,12 +282,15 @@ impl Autopilot {
 
     /// One control period.
     pub fn step(&mut self, input: &StepInput<'_>) -> StepOutput {
-        let t = input.t;
         let mut alarms = Alarms::default();
-        if self.state == FlightState::Rejected || !t.is_finite() {
-            alarms.blob_rejected = self.state == FlightState::Rejected;
+        if self.state == FlightState::Rejected {
+            alarms.blob_rejected = true;
             return self.idle_output(alarms);
         }
+        // 0. Mission clock: a refused time is replaced by the core's own count of periods.
+        let t = self.clock(input.t);
+        alarms.clock_refused = t != input.t;
+        let input = &StepInput { t, ..*input };
 
         // 1. Position estimate and link monitor (dead-reckon through short gaps).
         let (pos, vel) = self.estimate(input);
@@ -297,16 +314,27 @@ impl Autopilot {
         // 4. Reference.
         let mut r = self.reference_point(t);
         if self.state == FlightState::PreFlight && r.phase != Phase::Before {
-            if self.fix_ready(t) {
+            // A launch held for a trusted fix starts the route late, re-timed from the moment
+            // of the launch. While held the reference stays at the first waypoint; the route
+            // clock is not moved until the launch, so the held launch follows the mission
+            // clock whatever it does.
+            let t0 = self.mission.route.first().map_or(0.0, |w| w.t);
+            let ready = self.fix_ready(t);
+            if self.launch_held || !ready {
+                let keep = self.time_offset;
+                self.time_offset = t - t0;
+                r = self.reference_point(t);
+                if !ready {
+                    self.time_offset = keep;
+                }
+            }
+            if ready {
+                self.launch_held = false;
                 self.started_at = Some(t);
                 self.set_state(t, FlightState::Follow);
             } else {
-                // No trusted fix yet: hold the launch, and re-time the route from the moment
-                // the launch happens.
-                let t0 = self.mission.route.first().map_or(0.0, |w| w.t);
-                self.time_offset = t - t0;
+                self.launch_held = true;
                 alarms.launch_held = true;
-                r = self.reference_point(t);
             }
         }
         let leg = self.leg_index(r.phase);

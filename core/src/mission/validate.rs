@@ -5,7 +5,7 @@ use super::types::{
     AltitudeLayers, ErrorBudget, FailsafeConfig, GeoOrigin, Mission, RoadEdge, RoadNode, Roadmap,
     VehicleProfile, Waypoint,
 };
-use crate::config::MAX_VEHICLES;
+use crate::config::{MAX_MISSION_TIME_S, MAX_VEHICLES};
 
 /// Relative slack allowed on speed and altitude checks (float rounding of the planner's f64).
 const SLACK: f32 = 1e-3;
@@ -141,6 +141,9 @@ pub fn waypoint(
         return Err(err(s, i, "pos.z", Problem::OutOfRange));
     }
     check_nonneg(w.t, s, i, "t")?;
+    if w.t > MAX_MISSION_TIME_S {
+        return Err(err(s, i, "t", Problem::OutOfRange));
+    }
     check_nonneg(w.speed, s, i, "speed")?;
     if w.speed > p.vmax * (1.0 + SLACK) {
         return Err(err(s, i, "speed", Problem::OutOfRange));
@@ -260,6 +263,9 @@ pub fn neighbours(m: &Mission) -> Result<(), ValidationError> {
                 check_finite(*c, sp, k, name)?;
             }
             check_nonneg(q.t, sp, k, "t")?;
+            if q.t > MAX_MISSION_TIME_S {
+                return Err(err(sp, k, "t", Problem::OutOfRange));
+            }
             if prev.is_some_and(|p| q.t <= p) {
                 return Err(err(sp, k, "t", Problem::NotIncreasing));
             }
