@@ -627,6 +627,10 @@ impl<'a> Flyer<'a> {
         if a.command_failed {
             self.alarms.command_failed_steps += 1;
         }
+        self.alarms.fix_rejected_steps += u64::from(a.fix_rejected);
+        self.alarms.launch_held_steps += u64::from(a.launch_held);
+        self.alarms.clock_refused_steps += u64::from(a.clock_refused);
+        self.alarms.neighbour_rejected_steps += u64::from(a.neighbour_rejected);
     }
 
     fn finish(mut self, end_t: f64, min_sep2: f64, world: &World) -> VehicleMetrics {

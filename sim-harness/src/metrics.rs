@@ -33,6 +33,14 @@ pub struct AlarmsSeen {
     pub conflict_first: Option<f64>,
     /// Steps with a failed command.
     pub command_failed_steps: u64,
+    /// Fresh fixes the core's innovation gate rejected.
+    pub fix_rejected_steps: u64,
+    /// Steps the launch waited for a trusted fix.
+    pub launch_held_steps: u64,
+    /// Steps whose mission time the core's clock guard refused.
+    pub clock_refused_steps: u64,
+    /// Steps with at least one neighbour report ignored as invalid.
+    pub neighbour_rejected_steps: u64,
 }
 
 /// Metrics of one vehicle.

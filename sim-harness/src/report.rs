@@ -65,6 +65,21 @@ pub fn metrics_table(m: &FleetMetrics, names: &[String], has_obstacles: bool) ->
         if v.alarms.blob_rejected_steps > 0 {
             alarms.push("blob rejected".to_string());
         }
+        if v.alarms.fix_rejected_steps > 0 {
+            alarms.push(format!("fixes rejected ({})", v.alarms.fix_rejected_steps));
+        }
+        if v.alarms.launch_held_steps > 0 {
+            alarms.push(format!("launch held ({} steps)", v.alarms.launch_held_steps));
+        }
+        if v.alarms.clock_refused_steps > 0 {
+            alarms.push(format!("clock refused ({})", v.alarms.clock_refused_steps));
+        }
+        if v.alarms.neighbour_rejected_steps > 0 {
+            alarms.push(format!(
+                "neighbour reports ignored ({} steps)",
+                v.alarms.neighbour_rejected_steps
+            ));
+        }
         let trans: Vec<String> = v
             .transitions
             .iter()
