@@ -2,9 +2,10 @@
 //! building footprints), flies the plan in the simulation harness at the error budget's levels,
 //! and writes everything into `./sortie-demo/`.
 //!
-//! The directory is the demo's own: it carries a marker file `.sortie-demo`. If `./sortie-demo`
-//! exists without the marker and is not empty, or holds files the demo does not write, the demo
-//! refuses and touches nothing.
+//! The directory is the demo's own: it carries a marker file `.sortie-demo` (the shared
+//! [`output`] rule of every command's folders). If `./sortie-demo` exists without the marker
+//! and is not empty, or holds files the demo does not write, the demo refuses and touches
+//! nothing.
 
 use std::path::Path;
 use std::time::Instant;
@@ -19,8 +20,11 @@ const MAP_NAME: &str = "prague-bubenec.geojson";
 /// Its attribution (data/README.md).
 const ATTRIBUTION: &str =
     "Building footprints from the momepy `bubenec` dataset, © momepy contributors, BSD-3-Clause";
-/// The marker that makes `./sortie-demo` ours.
-const MARKER: &str = ".sortie-demo";
+/// The demo's folders: the marker `.sortie-demo` makes `./sortie-demo` ours.
+const OWNER: output::Owner = output::Owner {
+    command: "demo",
+    ours,
+};
 /// Simulated flights.
 const RUNS: u64 = 20;
 /// The demo's configuration: Bubeneč's streets are narrower than twice the paper's 13.75 m
@@ -35,7 +39,6 @@ pub struct Args {}
 fn ours(name: &str) -> bool {
     output::is_plan_file(name)
         || name == MAP_NAME
-        || name == MARKER
         || name == "simulation.json"
         || name == "demo.toml"
 }
@@ -44,27 +47,23 @@ fn ours(name: &str) -> bool {
 pub fn run(_args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let dir = Path::new("sortie-demo");
-    if dir.exists() {
-        let marked = dir.join(MARKER).is_file();
-        let empty = std::fs::read_dir(dir)
-            .with_context(|| format!("cannot read {}", dir.display()))?
-            .next()
-            .is_none();
-        if !marked && !empty {
-            anyhow::bail!(
-                "./sortie-demo exists and is not the demo's own (no {MARKER} marker); \
-                 refusing to write there: move it away or run the demo elsewhere"
-            );
+    let out = output::OutputDir::claim(dir, OWNER, false, &[])?;
+    match demo_into(dir, &out, t0) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            out.abandon();
+            Err(e)
         }
-        output::check_dir(dir, &ours)?;
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    std::fs::write(
-        dir.join(MARKER),
-        b"written by `sortie demo`; safe to delete\n",
-    )?;
-    std::fs::write(dir.join(MAP_NAME), MAP)?;
-    std::fs::write(dir.join("demo.toml"), CONFIG)?;
+}
+
+/// Plans, flies and writes into the claimed `./sortie-demo`.
+fn demo_into(dir: &Path, out: &output::OutputDir, t0: Instant) -> anyhow::Result<()> {
+    // The planner reads the map and the configuration from the folder.
+    out.write(&[
+        (MAP_NAME.to_string(), MAP.to_vec()),
+        ("demo.toml".to_string(), CONFIG.as_bytes().to_vec()),
+    ])?;
     println!(
         "sortie demo: 4 multirotor UAVs over Prague Bubeneč (144 buildings), map geo-referenced to 2 m"
     );
@@ -98,7 +97,7 @@ pub fn run(_args: Args) -> anyhow::Result<()> {
         "simulation.json".into(),
         (serde_json::to_string_pretty(&verdict)? + "\n").into_bytes(),
     ));
-    output::write_files_allowing(dir, &files, &ours)?;
+    out.write(&files)?;
 
     print!("{summary}");
     println!(

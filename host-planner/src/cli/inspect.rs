@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 
 /// Arguments of `sortie inspect`.
 #[derive(Debug, clap::Args)]
@@ -18,10 +17,8 @@ pub struct Args {
 
 /// Runs `sortie inspect`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let name = args.blob.display().to_string();
-    let bytes = std::fs::read(&args.blob).with_context(|| format!("{name}: cannot read"))?;
-    let mission = sortie_core::mission::decode(&bytes)
-        .map_err(|e| anyhow::anyhow!("{name}: not a valid mission blob: {e}"))?;
+    // At most the largest blob (+ 1 byte) is read: `inspect /dev/zero` is refused at once.
+    let (bytes, mission) = sortie_planner::plan::fly::read_blob(&args.blob)?;
     let summary = sortie_sim::summary::summarize(&mission, &bytes);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);

@@ -2,8 +2,10 @@
 //!
 //! Writes `<OUT>/vehicle-<k>.sortie` (k from 1), `plan.geojson`, `plan.kml`, `report.json`
 //! (deterministic), `timings.json` (wall-clock stage times), `summary.txt` and the SVG figures.
-//! The output directory must be new, empty, or hold only files of an earlier plan; anything
-//! else is refused before any work, and nothing is written unless the whole plan succeeded.
+//! The output folder must be new, empty, or an earlier plan's (its `.sortie-plan` marker and
+//! plan files only; [`output`]); anything else is refused before any work unless `--force`. The
+//! folder is created and marked before planning starts, and nothing else is written unless the
+//! whole plan succeeded.
 
 use std::path::PathBuf;
 
@@ -63,9 +65,40 @@ pub struct Args {
     /// Write the blobs even when conflicts remain (they are reported).
     #[arg(long)]
     pub allow_conflicts: bool,
-    /// Output directory.
+    /// Largest width or height of the mission area, km (default: the configuration's
+    /// `[roadmap] max_extent_km`, 20).
+    #[arg(long, value_name = "KM", value_parser = parse_extent_km)]
+    pub max_extent_km: Option<f64>,
+    /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into an output folder sortie did not create (only the plan's own files are
+    /// written; nothing else there is touched).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Parses `--max-extent-km`: a positive number of kilometres.
+pub fn parse_extent_km(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a positive number of km")),
+    }
+}
+
+/// Prints the map's repairs and refusals on stderr (all of them are in `report.json`).
+pub fn print_map_warnings(map: &std::path::Path, warnings: &[sortie_planner::map::MapWarning]) {
+    const SHOWN: usize = 20;
+    for w in warnings.iter().take(SHOWN) {
+        eprintln!("warning: map {}: {w}", map.display());
+    }
+    if warnings.len() > SHOWN {
+        eprintln!(
+            "warning: map {}: and {} more (listed in report.json)",
+            map.display(),
+            warnings.len() - SHOWN
+        );
+    }
 }
 
 /// Parses `LON,LAT`.
@@ -89,8 +122,32 @@ pub fn parse_lonlat(s: &str) -> Result<LonLat, String> {
 
 /// Runs `sortie plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    // Refuse a foreign output directory before doing any work.
-    output::check_dir(&args.out, &output::is_plan_file)?;
+    let mut inputs_given: Vec<(&str, &std::path::Path)> = vec![("--map", args.map.as_path())];
+    for (flag, p) in [
+        ("--config", &args.config),
+        ("--targets", &args.targets),
+        ("--traffic", &args.traffic),
+    ] {
+        if let Some(p) = p {
+            inputs_given.push((flag, p.as_path()));
+        }
+    }
+    if let ProfileSpec::File(p) = &args.profile {
+        inputs_given.push(("--profile", p.as_path()));
+    }
+    // Claim the output folder (refuse a foreign one, create and mark a new one) before any work.
+    let out_dir = output::OutputDir::claim(&args.out, output::PLAN, args.force, &inputs_given)?;
+    match plan_into(&args, &out_dir) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            out_dir.abandon();
+            Err(e)
+        }
+    }
+}
+
+/// Plans and writes into the claimed folder.
+fn plan_into(args: &Args, out_dir: &output::OutputDir) -> anyhow::Result<()> {
     let request = PlanInputs {
         map: args.map.clone(),
         vehicles: args.vehicles,
@@ -104,10 +161,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         wind: args.wind,
         seed: args.seed,
         allow_conflicts: args.allow_conflicts,
+        max_extent_km: args.max_extent_km,
     };
     eprintln!("[sortie plan] reading {}", args.map.display());
-    let inputs =
-        Inputs::load(&request).with_context(|| format!("planning over {}", args.map.display()))?;
+    let inputs = Inputs::load(&request)?;
+    print_map_warnings(&args.map, &inputs.map.warnings);
     let p = match plan::compute(&inputs, &StderrProgress) {
         Ok(p) => p,
         Err(PlanError::Conflicts {
@@ -125,7 +183,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let out = args.out.display().to_string();
     let summary = plan::report::summary(&p.report, &out);
-    output::write_files(&args.out, &p.files(&summary))?;
+    out_dir.write(&p.files(&summary))?;
     print!("{summary}");
     for (stage, ms) in &p.timings.stage_ms {
         eprintln!("  {stage:<26} {ms:>9.1} ms");

@@ -1,11 +1,12 @@
 //! `sortie roadmap`: map → buffered obstacles → segment Voronoi → filtered roadmap, written as
 //! GeoJSON layers, a JSON report and SVG figures like the paper's Fig. 2 (b), (e), (f), (g).
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use serde_json::{Value, json};
 use sortie_planner::budget::ErrorBudget;
 use sortie_planner::config::Config;
 use sortie_planner::map::{self, LoadOptions, MapData};
+use sortie_planner::plan::output;
 use sortie_planner::roadmap::{self, RoadmapBuild};
 use std::path::{Path, PathBuf};
 
@@ -40,9 +41,18 @@ pub struct Args {
     /// What the paths minimise: time, distance or energy.
     #[arg(long, default_value = "time", requires = "profile")]
     objective: sortie_planner::paths::Objective,
-    /// Output directory (created; must be empty or hold only this command's files).
+    /// Largest width or height of the mission area, km (default: the configuration's
+    /// `[roadmap] max_extent_km`, 20).
+    #[arg(long, value_name = "KM", value_parser = super::plan::parse_extent_km)]
+    max_extent_km: Option<f64>,
+    /// Output folder (created and marked; an existing one must be empty or an earlier
+    /// roadmap's).
     #[arg(long)]
     out: PathBuf,
+    /// Write into an output folder sortie did not create (only the roadmap's own files are
+    /// written; nothing else there is touched).
+    #[arg(long)]
+    force: bool,
 }
 
 fn parse_area(s: &str) -> Result<[f64; 4], String> {
@@ -68,36 +78,36 @@ const OUTPUTS: [&str; 6] = [
     "fig_g_roadmap.svg",
 ];
 
-/// Refuses a directory that holds anything but this command's own files.
-fn check_out_dir(dir: &Path) -> anyhow::Result<()> {
-    if !dir.exists() {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        return Ok(());
-    }
-    if !dir.is_dir() {
-        bail!("--out {} exists and is not a directory", dir.display());
-    }
-    let mut foreign: Vec<String> = std::fs::read_dir(dir)
-        .with_context(|| format!("cannot list {}", dir.display()))?
-        .filter_map(|e| e.ok())
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| !OUTPUTS.contains(&n.as_str()))
-        .collect();
-    foreign.sort();
-    if !foreign.is_empty() {
-        let shown: Vec<&str> = foreign.iter().take(8).map(String::as_str).collect();
-        bail!(
-            "--out {} is not empty and holds files this command did not write ({}{}); choose another directory",
-            dir.display(),
-            shown.join(", "),
-            if foreign.len() > 8 { ", ..." } else { "" }
-        );
-    }
-    Ok(())
-}
+/// `sortie roadmap`'s folders.
+const OWNER: output::Owner = output::Owner {
+    command: "roadmap",
+    ours: |name| OUTPUTS.contains(&name),
+};
 
 /// Runs `sortie roadmap`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let mut inputs: Vec<(&str, &Path)> = vec![("--map", args.map.as_path())];
+    for (flag, p) in [("--config", &args.config), ("--targets", &args.targets)] {
+        if let Some(p) = p {
+            inputs.push((flag, p.as_path()));
+        }
+    }
+    if let Some(p) = &args.profile {
+        inputs.push(("--profile", Path::new(p)));
+    }
+    // Claim the output folder (refuse a foreign one, create and mark a new one) before any work.
+    let out = output::OutputDir::claim(&args.out, OWNER, args.force, &inputs)?;
+    match roadmap_into(&args, &out) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            out.abandon();
+            Err(e)
+        }
+    }
+}
+
+/// Builds the roadmap and writes it into the claimed folder.
+fn roadmap_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<()> {
     let mut cfg = match &args.config {
         Some(p) => Config::from_file(p)?,
         None => Config::default(),
@@ -115,9 +125,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &LoadOptions {
             area_lonlat: args.area,
             margin_m: cfg.roadmap.area_margin_m,
+            max_extent_km: args.max_extent_km.unwrap_or(cfg.roadmap.max_extent_km),
         },
     )?;
-    check_out_dir(&args.out)?;
     let et1 = budget.et1();
     let build = roadmap::build(&map, et1, &cfg.roadmap)
         .with_context(|| format!("roadmap of {}", args.map.display()))?;
@@ -139,15 +149,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if build.roadmap.edges.is_empty() {
         println!("the roadmap is empty: no edge survives the filters");
     }
-    let write = |name: &str, text: String| -> anyhow::Result<()> {
-        let p = args.out.join(name);
-        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
-    };
-    write(
-        "roadmap.geojson",
-        roadmap::layers::geojson(&map, &build).to_string(),
-    )?;
-    let mut report_json = report(&args, &cfg, &budget, &map, &build);
+    let mut files: Vec<(String, Vec<u8>)> = vec![(
+        "roadmap.geojson".into(),
+        roadmap::layers::geojson(&map, &build).to_string().into_bytes(),
+    )];
+    let mut report_json = report(args, &cfg, &budget, &map, &build);
     if let Some(profile) = &args.profile {
         let targets = match &args.targets {
             Some(path) => sortie_planner::paths::report::TargetSource::File {
@@ -179,12 +185,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         report_json["travel_times"] = stage.report_json();
     }
-    write("report.json", serde_json::to_string_pretty(&report_json)?)?;
+    files.push((
+        "report.json".into(),
+        serde_json::to_string_pretty(&report_json)?.into_bytes(),
+    ));
     let figs = roadmap::layers::figures(&map, &build);
     for (name, svg) in roadmap::layers::FIGURE_FILES.iter().zip(figs) {
-        write(name, svg)?;
+        files.push(((*name).to_string(), svg.into_bytes()));
     }
-    println!("wrote {} files to {}", OUTPUTS.len(), args.out.display());
+    out.write(&files)?;
+    println!("wrote {} files to {}", files.len(), args.out.display());
     Ok(())
 }
 

@@ -23,6 +23,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use sortie_planner::export::trace_geojson::{TraceContext, TracedRun, trace_geojson};
 use sortie_planner::map::Frame;
+use sortie_planner::plan::output;
 use sortie_sim::{Fleet, GpsConfig, GustConfig, SimConfig, TraceConfig, WindConfig, World, report};
 
 /// Arguments of `sortie simulate`.
@@ -31,8 +32,8 @@ pub struct Args {
     /// Mission blobs to fly together (one per vehicle), or one plan directory.
     #[arg(required = true, value_name = "BLOB|DIR")]
     blobs: Vec<PathBuf>,
-    /// Plan-directory mode: number of seeded runs, in parallel.
-    #[arg(long, default_value_t = 20)]
+    /// Plan-directory mode: number of seeded runs, in parallel (at least 1).
+    #[arg(long, default_value_t = 20, value_parser = parse_runs)]
     runs: u64,
     /// Seed of every random stream (GPS error, gust sides, turbulence).
     #[arg(long, default_value_t = 0)]
@@ -41,8 +42,8 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Steady wind: speed in m/s and the direction it blows from, degrees clockwise from north.
-    #[arg(long, value_name = "SPEED,DIR_DEG", value_parser = parse_wind)]
-    wind: Option<(f64, f64)>,
+    #[arg(long, value_name = "SPEED,DIR_DEG")]
+    wind: Option<sortie_planner::timing::Wind>,
     /// Add the paper's persistent perpendicular gust (0.1 m/s² for 5 s, every 20 s from t = 10 s,
     /// alternating sides).
     #[arg(long)]
@@ -66,9 +67,21 @@ pub struct Args {
     /// Plan-directory mode: trace runs 0..N of the campaign.
     #[arg(long, value_name = "N", default_value_t = 1, requires = "trace")]
     trace_runs: u64,
-    /// Overwrite an existing trace FILE.
+    /// Overwrite an existing trace FILE (never an input).
     #[arg(long, requires = "trace")]
     force: bool,
+    /// Plan-directory mode: fly the blobs that are there even when some are missing or come
+    /// from another plan.
+    #[arg(long)]
+    partial: bool,
+}
+
+fn parse_runs(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<u64>() {
+        Ok(0) => Err("0 runs: fly at least one".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("`{s}` is not a whole number of runs")),
+    }
 }
 
 /// Refuses a trace target that cannot or must not be written, before any work is done.
@@ -98,6 +111,49 @@ fn check_trace_target(path: &Path, force: bool) -> anyhow::Result<()> {
         bail!("--trace {shown}: not a file name");
     }
     Ok(())
+}
+
+/// Refuses a trace file that is one of the inputs: a blob, or a file of the plan folder.
+fn check_trace_not_input(path: &Path, inputs: &[PathBuf], dir_mode: bool) -> anyhow::Result<()> {
+    let mut files: Vec<PathBuf> = Vec::new();
+    if dir_mode {
+        let dir = &inputs[0];
+        for entry in std::fs::read_dir(dir)
+            .with_context(|| format!("{}: cannot list the plan folder", dir.display()))?
+            .flatten()
+        {
+            files.push(entry.path());
+        }
+    } else {
+        files.extend(inputs.iter().cloned());
+    }
+    let flag = if dir_mode { "plan file" } else { "BLOB" };
+    let given: Vec<(&str, &Path)> = files.iter().map(|p| (flag, p.as_path())).collect();
+    output::check_not_input(path, &given).map_err(|e| anyhow::anyhow!("--trace: {e}"))?;
+    Ok(())
+}
+
+/// Warns when blobs flown together do not look like one plan (fleet size, vehicle numbers,
+/// origin): they are flown anyway, as asked.
+fn warn_mixed_blobs(names: &[String], missions: &[sortie_core::mission::Mission]) {
+    let Some(first) = missions.first() else {
+        return;
+    };
+    for (name, m) in names.iter().zip(missions) {
+        if usize::from(m.fleet_size) != missions.len() {
+            eprintln!(
+                "warning: {name}: a blob of a fleet of {}, flown with {} blob(s)",
+                m.fleet_size,
+                missions.len()
+            );
+        }
+        if m.origin != first.origin {
+            eprintln!(
+                "warning: {name}: its mission origin differs from {}'s (another plan or map)",
+                names[0]
+            );
+        }
+    }
 }
 
 /// Writes the trace of `runs` to `path` via a temporary file in the same directory and a
@@ -149,24 +205,6 @@ fn origin_frame(m: &sortie_core::Mission) -> Frame {
     )
 }
 
-fn parse_wind(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(',')
-        .ok_or_else(|| format!("`{s}`: expected SPEED,DIR_DEG (e.g. 3,270)"))?;
-    let speed: f64 = a
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{a}`: wind speed is not a number"))?;
-    let dir: f64 = b
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{b}`: wind direction is not a number"))?;
-    if !(speed.is_finite() && speed >= 0.0 && dir.is_finite()) {
-        return Err(format!("`{s}`: speed must be ≥ 0 and the direction finite"));
-    }
-    Ok((speed, dir))
-}
-
 /// Runs `sortie simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if !(args.cep.is_finite() && args.cep >= 0.0) {
@@ -201,24 +239,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
         check_trace_target(path, args.force)?;
+        check_trace_not_input(path, &args.blobs, dir_mode)?;
     }
     if dir_mode {
         return simulate_dir(&args);
     }
     let names: Vec<String> = args.blobs.iter().map(|p| p.display().to_string()).collect();
     let mut blobs = Vec::with_capacity(args.blobs.len());
-    for (path, name) in args.blobs.iter().zip(&names) {
-        let bytes = std::fs::read(path).with_context(|| format!("{name}: cannot read"))?;
-        sortie_core::mission::decode(&bytes)
-            .map_err(|e| anyhow::anyhow!("{name}: not a valid mission blob: {e}"))?;
+    let mut missions = Vec::with_capacity(args.blobs.len());
+    for path in &args.blobs {
+        let (bytes, mission) = sortie_planner::plan::fly::read_blob(path)?;
         blobs.push(bytes);
+        missions.push(mission);
     }
+    warn_mixed_blobs(&names, &missions);
     let config = SimConfig {
         seed: args.seed,
         wind: WindConfig {
             gust: args.gust.then_some(GustConfig::PAPER),
-            ..args.wind.map_or_else(WindConfig::default, |(speed, dir)| {
-                WindConfig::from_speed_direction(speed, dir)
+            ..args.wind.map_or_else(WindConfig::default, |w| {
+                WindConfig::from_speed_direction(w.speed, w.from_deg)
             })
         },
         gps: GpsConfig {
@@ -288,18 +328,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn simulate_dir(args: &Args) -> anyhow::Result<()> {
     use sortie_planner::plan::fly;
     let dir = &args.blobs[0];
-    let d = fly::load_plan_dir(dir).map_err(anyhow::Error::msg)?;
+    let d = fly::load_plan_dir(dir, !args.partial)?;
+    for note in &d.unchecked {
+        eprintln!("note: {}: {note}", dir.display());
+    }
     let world = fly::world(&d.obstacles_enu).map_err(anyhow::Error::msg)?;
     // The steady wind: `--wind`, else the wind the plan was made for (report.json), else calm.
     let (steady_wind, wind_from) = match (args.wind, d.wind) {
-        (Some((speed, dir)), _) => (
-            WindConfig::from_speed_direction(speed, dir).steady,
-            format!("{speed} m/s from {dir}° (--wind)"),
+        (Some(w), _) => (
+            WindConfig::from_speed_direction(w.speed, w.from_deg).steady,
+            format!("{w} (--wind)"),
         ),
         (None, Some(w)) if !w.is_calm() => (fly::steady_wind(&w), format!("{w} (the plan's)")),
         _ => ([0.0; 3], "calm".to_string()),
     };
     let fleet = fly::fleet(d.blobs).map_err(anyhow::Error::msg)?;
+    let trace = args.trace.as_ref().map(|_| (args.trace_runs, args.trace_every));
+    fly::check_campaign(&fleet, args.runs, trace)?;
     let options = fly::FlyOptions {
         runs: args.runs,
         seed: args.seed,

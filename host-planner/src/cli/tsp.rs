@@ -20,8 +20,8 @@ pub struct Args {
     /// Number of vehicles; more than one solves the min-max mTSP from node 1.
     #[arg(long, default_value_t = 1)]
     vehicles: usize,
-    /// Time limit in seconds.
-    #[arg(long, default_value_t = 10.0)]
+    /// Time limit in seconds (at most one day).
+    #[arg(long, default_value_t = 10.0, value_parser = parse_time_limit)]
     time_limit: f64,
     /// Random seed (same seed, same tours).
     #[arg(long, default_value_t = 0)]
@@ -31,16 +31,25 @@ pub struct Args {
     json: bool,
 }
 
+/// The longest `--time-limit`, s (a day: the solvers' budgets are iteration counts; the wall
+/// clock is only a safety net).
+const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+
+fn parse_time_limit(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() && (0.0..=MAX_TIME_LIMIT_S).contains(&t) => Ok(t),
+        _ => Err(format!(
+            "`{s}` is not a number of seconds in [0, {MAX_TIME_LIMIT_S}]"
+        )),
+    }
+}
+
 /// Runs `sortie tsp`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(&args.file)
-        .with_context(|| format!("reading {}", args.file.display()))?;
+    let text = read_text(&args.file)?;
     let inst = tours::tsplib::parse(&text).with_context(|| format!("{}", args.file.display()))?;
     if args.vehicles == 0 {
         anyhow::bail!("--vehicles must be at least 1");
-    }
-    if !(args.time_limit.is_finite() && args.time_limit >= 0.0) {
-        anyhow::bail!("--time-limit must be a non-negative number of seconds");
     }
     let time_limit = Duration::from_secs_f64(args.time_limit);
     let progress = !args.json;
@@ -110,6 +119,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Reads a TSPLIB file of at most [`tours::tsplib::MAX_FILE_BYTES`].
+fn read_text(path: &std::path::Path) -> anyhow::Result<String> {
+    use std::io::Read;
+    let shown = path.display();
+    let file = std::fs::File::open(path).with_context(|| format!("cannot read {shown}"))?;
+    let max = tours::tsplib::MAX_FILE_BYTES;
+    let mut bytes = Vec::new();
+    file.take(max as u64 + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {shown}"))?;
+    if bytes.len() > max {
+        anyhow::bail!("{shown}: more than {max} bytes, the largest TSPLIB file sortie reads");
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{shown}: not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
 }
 
 fn join(ids: &[usize]) -> String {

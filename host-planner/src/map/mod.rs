@@ -21,6 +21,12 @@ use std::path::{Path, PathBuf};
 /// Default margin added around the obstacles' bounding box to make the mission area, metres.
 pub const DEFAULT_AREA_MARGIN_M: f64 = 40.0;
 
+/// Default largest width or height of the mission area, km (`[roadmap] max_extent_km`,
+/// `--max-extent-km`). A city district or a campus is a few km across; the roadmap, the
+/// travel-time matrix and the tours grow with the area, so a map whose features lie hundreds
+/// of km apart (a typo in one vertex, two extracts merged) is refused before any work.
+pub const DEFAULT_MAX_EXTENT_KM: f64 = 20.0;
+
 /// One obstacle polygon in ENU metres, with the properties of the feature it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Obstacle {
@@ -106,6 +112,42 @@ pub enum MapError {
     /// The `--area` given is not `W,S,E,N` with W < E and S < N inside WGS84 ranges.
     #[error("bad mission area {0:?}: expected W,S,E,N in degrees with W < E and S < N")]
     BadArea([f64; 4]),
+    /// The extent limit is not a positive number.
+    #[error("max_extent_km {0}: must be a positive number of km")]
+    BadExtentLimit(f64),
+    /// A vertex is not a WGS84 longitude/latitude.
+    #[error(
+        "map {path}: feature {feature}: invalid coordinates [{lon}, {lat}] (expected longitude \
+         in [-180, 180] and latitude in [-90, 90] degrees)"
+    )]
+    BadCoordinate {
+        /// The file.
+        path: PathBuf,
+        /// The feature id.
+        feature: String,
+        /// The longitude given.
+        lon: f64,
+        /// The latitude given.
+        lat: f64,
+    },
+    /// The mission area is wider or taller than the limit.
+    #[error(
+        "map {path}: the mission area ({what}) spans {width_km:.1} km × {height_km:.1} km, more \
+         than the limit of {limit_km} km; refused before any work (raise it with \
+         --max-extent-km or [roadmap] max_extent_km if the area is meant)"
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// What spans it: the `--area`, or the features farthest apart.
+        what: String,
+        /// East-west size, km.
+        width_km: f64,
+        /// North-south size, km.
+        height_km: f64,
+        /// The limit, km.
+        limit_km: f64,
+    },
 }
 
 /// Raw lon/lat polygon as read: exterior ring and holes, possibly unclosed or invalid.
@@ -131,6 +173,8 @@ pub struct LoadOptions {
     pub area_lonlat: Option<[f64; 4]>,
     /// Margin around the obstacles' bounding box, metres.
     pub margin_m: f64,
+    /// Largest width or height of the mission area, km ([`DEFAULT_MAX_EXTENT_KM`]).
+    pub max_extent_km: f64,
 }
 
 impl Default for LoadOptions {
@@ -138,6 +182,7 @@ impl Default for LoadOptions {
         LoadOptions {
             area_lonlat: None,
             margin_m: DEFAULT_AREA_MARGIN_M,
+            max_extent_km: DEFAULT_MAX_EXTENT_KM,
         }
     }
 }
@@ -166,10 +211,19 @@ pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<MapData, MapError> {
     let (features, warnings) = if name.ends_with(".geojson") || name.ends_with(".json") {
         return parse_geojson_bytes(&read_bytes()?, path, opts);
     } else if name.ends_with(".osm.pbf") || name.ends_with(".pbf") {
-        if !path.exists() {
+        // The PBF reader opens the file itself: refuse what it cannot open with the OS reason.
+        let unreadable = match std::fs::metadata(path) {
+            Err(source) => Some(source),
+            Ok(m) if m.is_dir() => Some(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a directory",
+            )),
+            Ok(_) => std::fs::File::open(path).err(),
+        };
+        if let Some(source) = unreadable {
             return Err(MapError::Read {
                 path: path.to_path_buf(),
-                source: std::io::Error::from(std::io::ErrorKind::NotFound),
+                source,
             });
         }
         assemble::buildings(&osm::read_pbf(path).map_err(parse_err)?)
@@ -233,12 +287,16 @@ fn from_features(
     opts: &LoadOptions,
 ) -> Result<MapData, MapError> {
     let n_features = features.len();
+    check_coordinates(path, &features)?;
     // Frame origin: the mission-area centre (given, or the lon/lat bounding box centre).
+    let extremes = data_bbox(&features);
     let lonlat_bbox = match opts.area_lonlat {
         Some(a) => {
             let ok = a.iter().all(|v| v.is_finite())
                 && a[0] < a[2]
                 && a[1] < a[3]
+                && a[0] >= -180.0
+                && a[2] <= 180.0
                 && a[1] >= -90.0
                 && a[3] <= 90.0;
             if !ok {
@@ -246,37 +304,19 @@ fn from_features(
             }
             Some(a)
         }
-        None => {
-            let mut b = [
-                f64::INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::NEG_INFINITY,
-            ];
-            for p in features
-                .iter()
-                .flat_map(|f| &f.polygons)
-                .flat_map(|p| &p.exterior)
-            {
-                b = [
-                    b[0].min(p[0]),
-                    b[1].min(p[1]),
-                    b[2].max(p[0]),
-                    b[3].max(p[1]),
-                ];
-            }
-            b[0].is_finite().then_some(b)
-        }
+        None => extremes.as_ref().map(|(b, _)| *b),
     };
     let Some(bb) = lonlat_bbox else {
         return Err(MapError::NoPolygons {
             path: path.to_path_buf(),
             detail: format!(
-                " ({n_features} polygon features, {} warnings)",
-                warnings.len()
+                " ({n_features} polygon features, {}{})",
+                plural(warnings.len(), "warning"),
+                listed(&warnings)
             ),
         });
     };
+    check_extent(path, bb, extremes.as_ref().map(|(_, ids)| ids), opts)?;
     let frame = Frame::new(0.5 * (bb[0] + bb[2]), 0.5 * (bb[1] + bb[3]));
     let mut obstacles = Vec::new();
     let mut refused = 0;
@@ -359,7 +399,11 @@ fn from_features(
     if obstacles.is_empty() {
         return Err(MapError::NoPolygons {
             path: path.to_path_buf(),
-            detail: format!(" ({refused} refused, {} warnings)", warnings.len()),
+            detail: format!(
+                " ({refused} refused, {}{})",
+                plural(warnings.len(), "warning"),
+                listed(&warnings)
+            ),
         });
     }
     Ok(MapData {
@@ -367,6 +411,133 @@ fn from_features(
         obstacles,
         area,
         warnings,
+    })
+}
+
+/// `n thing(s)`.
+fn plural(n: usize, thing: &str) -> String {
+    format!("{n} {thing}{}", if n == 1 { "" } else { "s" })
+}
+
+/// The first warnings as `: w1; w2; … and k more`, for a one-line refusal.
+fn listed(warnings: &[MapWarning]) -> String {
+    const SHOWN: usize = 5;
+    if warnings.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(": ");
+    let shown: Vec<String> = warnings.iter().take(SHOWN).map(ToString::to_string).collect();
+    s.push_str(&shown.join("; "));
+    if warnings.len() > SHOWN {
+        s.push_str(&format!("; and {} more", warnings.len() - SHOWN));
+    }
+    s
+}
+
+/// Refuses the first vertex that is not a WGS84 longitude/latitude, naming its feature (every
+/// reader hands its vertices here, so GeoJSON, OSM XML and PBF are checked alike).
+fn check_coordinates(path: &Path, features: &[RawFeature]) -> Result<(), MapError> {
+    for f in features {
+        let rings = f
+            .polygons
+            .iter()
+            .flat_map(|p| std::iter::once(&p.exterior).chain(&p.holes));
+        for &[lon, lat] in rings.flatten() {
+            let ok =
+                lon.is_finite() && lat.is_finite() && lon.abs() <= 180.0 && lat.abs() <= 90.0;
+            if !ok {
+                return Err(MapError::BadCoordinate {
+                    path: path.to_path_buf(),
+                    feature: f.id.clone(),
+                    lon,
+                    lat,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The lon/lat bounding box `[W, S, E, N]` of the features' outer rings and the ids of the
+/// features that reach its west, south, east and north edges; `None` without a vertex.
+fn data_bbox(features: &[RawFeature]) -> Option<([f64; 4], [String; 4])> {
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut ids: [&str; 4] = [""; 4];
+    for f in features {
+        for p in f.polygons.iter().flat_map(|p| &p.exterior) {
+            let better = [p[0] < b[0], p[1] < b[1], p[0] > b[2], p[1] > b[3]];
+            for (k, v) in [p[0], p[1], p[0], p[1]].into_iter().enumerate() {
+                if better[k] {
+                    b[k] = v;
+                    ids[k] = &f.id;
+                }
+            }
+        }
+    }
+    b[0].is_finite().then(|| (b, ids.map(str::to_string)))
+}
+
+/// Radius of the sphere the extent check measures on: WGS84's equatorial radius, m.
+const EXTENT_RADIUS_M: f64 = 6_378_137.0;
+
+/// East-west and north-south size of a lon/lat box, metres: the east-west size at the latitude
+/// nearest the equator (where the box is widest), on a sphere of [`EXTENT_RADIUS_M`] (within
+/// 0.7 % of the ellipsoid, on the large side).
+fn box_size_m(b: [f64; 4]) -> (f64, f64) {
+    let lat = if b[1] <= 0.0 && b[3] >= 0.0 {
+        0.0
+    } else {
+        b[1].abs().min(b[3].abs())
+    };
+    let w = (b[2] - b[0]).to_radians() * EXTENT_RADIUS_M * lat.to_radians().cos();
+    let h = (b[3] - b[1]).to_radians() * EXTENT_RADIUS_M;
+    (w, h)
+}
+
+/// Refuses a mission area wider or taller than `opts.max_extent_km`, before any obstacle is
+/// converted: `bb` is the `--area`, or the features' box (grown by the margin) whose edge
+/// features are `ids`.
+fn check_extent(
+    path: &Path,
+    bb: [f64; 4],
+    ids: Option<&[String; 4]>,
+    opts: &LoadOptions,
+) -> Result<(), MapError> {
+    if !(opts.max_extent_km.is_finite() && opts.max_extent_km > 0.0) {
+        return Err(MapError::BadExtentLimit(opts.max_extent_km));
+    }
+    let (w, h) = box_size_m(bb);
+    let grow = match opts.area_lonlat {
+        Some(_) => 0.0,
+        None => 2.0 * opts.margin_m.max(0.0),
+    };
+    let (w, h) = (w + grow, h + grow);
+    let limit_m = opts.max_extent_km * 1e3;
+    if w <= limit_m && h <= limit_m {
+        return Ok(());
+    }
+    let what = match (opts.area_lonlat, ids) {
+        (Some(a), _) => format!("--area {},{},{},{}", a[0], a[1], a[2], a[3]),
+        (None, Some(ids)) if w > limit_m => {
+            format!("from feature {} in the west to {} in the east", ids[0], ids[2])
+        }
+        (None, Some(ids)) => format!(
+            "from feature {} in the south to {} in the north",
+            ids[1], ids[3]
+        ),
+        (None, None) => "the features' bounding box".to_string(),
+    };
+    Err(MapError::TooLarge {
+        path: path.to_path_buf(),
+        what,
+        width_km: w / 1e3,
+        height_km: h / 1e3,
+        limit_km: opts.max_extent_km,
     })
 }
 

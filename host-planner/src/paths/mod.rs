@@ -70,10 +70,30 @@ pub enum PathsError {
         /// Number of roadmap nodes.
         n_nodes: usize,
     },
+    /// More targets than [`MAX_TARGETS`]: refused before the matrices are allocated.
+    #[error(
+        "{targets} stops, more than the limit of {max} for the all-pairs travel times (their \
+         matrices would take {bytes:.1e} bytes); give fewer targets (--targets) or a smaller map"
+    )]
+    TooManyTargets {
+        /// Targets given (the base included).
+        targets: usize,
+        /// The limit.
+        max: usize,
+        /// What the matrices would take.
+        bytes: f64,
+    },
     /// The roadmap cannot be searched (e.g. a node with too many incident edges).
     #[error("roadmap cannot be searched: {0}")]
     Graph(String),
 }
+
+/// The most stops (base and targets) of one all-pairs search: the travel-time matrices take
+/// about [`BYTES_PER_PAIR`] bytes per ordered pair, 1.6 GB at 10,000 stops.
+pub const MAX_TARGETS: usize = 10_000;
+/// Bytes the all-pairs results hold per ordered pair of stops (times, energies, the path
+/// recovery's predecessors), an estimate for the refusal message.
+pub const BYTES_PER_PAIR: f64 = 16.0;
 
 /// A recovered path: its nodes and the edges between them (`edges.len() + 1 == nodes.len()`).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -154,6 +174,14 @@ fn all_pairs_impl(
     continuing: bool,
 ) -> Result<TravelTimes, PathsError> {
     let n_nodes = roadmap.nodes.len();
+    if targets.len() > MAX_TARGETS {
+        let n = targets.len() as f64;
+        return Err(PathsError::TooManyTargets {
+            targets: targets.len(),
+            max: MAX_TARGETS,
+            bytes: n * n * BYTES_PER_PAIR,
+        });
+    }
     if let Some((index, &node)) = targets
         .iter()
         .enumerate()

@@ -13,6 +13,11 @@ use sortie_sim::{
     Campaign, Fleet, GustConfig, Obstacle, SimConfig, TraceConfig, World, WorldOptions,
 };
 
+use std::path::{Path, PathBuf};
+
+use sortie_core::mission::Mission;
+use sortie_core::config::MAX_BLOB_BYTES;
+
 use crate::export::trace_geojson::TracedRun;
 
 use crate::timing::wind::Wind;
@@ -37,6 +42,121 @@ pub struct FlyOptions {
     pub e_map_m: f64,
     /// Separation minimum, m.
     pub separation_m: f64,
+}
+
+/// The most vehicle-steps one campaign may simulate (runs × vehicles × control periods per
+/// run, each run lasting until `extra_time` after the latest planned arrival): 10¹⁰, about a
+/// quarter of an hour on two cores at the measured ~10⁷ vehicle-steps/s.
+pub const MAX_VEHICLE_STEPS: u64 = 10_000_000_000;
+/// The most runs of one campaign (each keeps a summary of ~100 bytes until the end).
+pub const MAX_RUNS: u64 = 1_000_000;
+/// The most trace samples one `--trace` may hold (runs × vehicles × samples), ~100 bytes each
+/// in memory and more as GeoJSON text.
+pub const MAX_TRACE_SAMPLES: u64 = 20_000_000;
+
+/// A campaign too large to be flown, refused before anything is allocated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CampaignError {
+    /// `--runs 0`.
+    #[error("--runs 0: a campaign needs at least one run")]
+    NoRuns,
+    /// More runs than [`MAX_RUNS`].
+    #[error("--runs {runs}: more than the limit of {max} runs per campaign")]
+    TooManyRuns {
+        /// Runs asked for.
+        runs: u64,
+        /// The limit.
+        max: u64,
+    },
+    /// More vehicle-steps than [`MAX_VEHICLE_STEPS`].
+    #[error(
+        "--runs {runs}: {runs} run(s) × {vehicles} vehicle(s) × {steps} steps per run = \
+         {total:.2e} vehicle-steps, more than the limit of {max:.0e}; fly fewer runs"
+    )]
+    TooManySteps {
+        /// Runs.
+        runs: u64,
+        /// Vehicles.
+        vehicles: usize,
+        /// Control periods per run.
+        steps: u64,
+        /// The product.
+        total: f64,
+        /// The limit.
+        max: f64,
+    },
+    /// More trace samples than [`MAX_TRACE_SAMPLES`].
+    #[error(
+        "--trace-runs {runs}: {runs} run(s) × {vehicles} vehicle(s) × {samples} samples = \
+         {total:.2e} trace samples, more than the limit of {max:.0e}; trace fewer runs or \
+         raise --trace-every"
+    )]
+    TooManySamples {
+        /// Traced runs.
+        runs: u64,
+        /// Vehicles.
+        vehicles: usize,
+        /// Samples per vehicle and run.
+        samples: u64,
+        /// The product.
+        total: f64,
+        /// The limit.
+        max: f64,
+    },
+}
+
+/// Control periods of one run of `fleet` at most (as `sortie_sim::run` counts them: until
+/// `config.extra_time` after the latest planned arrival).
+pub fn steps_per_run(fleet: &Fleet, config: &SimConfig) -> u64 {
+    let end = fleet.planned_end() + config.extra_time.max(0.0);
+    (end / fleet.period()).ceil().max(0.0) as u64 + 1
+}
+
+/// Checks a campaign of `runs` (and, with `trace = Some((traced_runs, every_s))`, the runs
+/// traced every `every_s` seconds) against [`MAX_RUNS`], [`MAX_VEHICLE_STEPS`] and
+/// [`MAX_TRACE_SAMPLES`] before any of it is flown. Runs last as [`sim_config`] sets them
+/// (the simulator's default `extra_time` after the latest planned arrival).
+pub fn check_campaign(
+    fleet: &Fleet,
+    runs: u64,
+    trace: Option<(u64, f64)>,
+) -> Result<(), CampaignError> {
+    if runs == 0 {
+        return Err(CampaignError::NoRuns);
+    }
+    if runs > MAX_RUNS {
+        return Err(CampaignError::TooManyRuns {
+            runs,
+            max: MAX_RUNS,
+        });
+    }
+    let steps = steps_per_run(fleet, &SimConfig::default());
+    let vehicles = fleet.len();
+    let total = runs as f64 * vehicles as f64 * steps as f64;
+    if total > MAX_VEHICLE_STEPS as f64 {
+        return Err(CampaignError::TooManySteps {
+            runs,
+            vehicles,
+            steps,
+            total,
+            max: MAX_VEHICLE_STEPS as f64,
+        });
+    }
+    if let Some((traced, every_s)) = trace {
+        let stride = (every_s / fleet.period()).round().max(1.0);
+        let samples = (steps as f64 / stride).ceil() as u64 + 1;
+        let total = traced as f64 * vehicles as f64 * samples as f64;
+        if total > MAX_TRACE_SAMPLES as f64 {
+            return Err(CampaignError::TooManySamples {
+                runs: traced,
+                vehicles,
+                samples,
+                total,
+                max: MAX_TRACE_SAMPLES as f64,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The verdict of a campaign.
@@ -124,6 +244,7 @@ pub fn flown_times(
 ) -> Result<Vec<Vec<FlownTime>>, String> {
     use rayon::prelude::*;
     let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
+    check_campaign(&fleet, options.runs, None).map_err(|e| e.to_string())?;
     let cfg = sim_config(&options);
     Ok((0..options.runs)
         .into_par_iter()
@@ -148,9 +269,11 @@ pub fn flown_times(
         .collect())
 }
 
-/// Flies `blobs` over `world` `options.runs` times in parallel.
+/// Flies `blobs` over `world` `options.runs` times in parallel, after [`check_campaign`].
 pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
-    Ok(fly_fleet(&fleet(blobs)?, world, options))
+    let fleet = fleet(blobs)?;
+    check_campaign(&fleet, options.runs, None).map_err(|e| e.to_string())?;
+    Ok(fly_fleet(&fleet, world, options))
 }
 
 /// Traces of the campaign's runs `0..runs`: the same seeds as [`fly_fleet`]'s runs (so the same
@@ -169,6 +292,7 @@ pub fn trace_runs(
         separation: options.separation_m,
     };
     tc.validate()?;
+    check_campaign(fleet, runs, Some((runs, every_s))).map_err(|e| e.to_string())?;
     let cfg = sim_config(&options);
     (0..runs)
         .into_par_iter()
@@ -188,7 +312,8 @@ pub fn trace_runs(
         .collect()
 }
 
-/// Flies `fleet` over `world` `options.runs` times in parallel.
+/// Flies `fleet` over `world` `options.runs` times in parallel. The caller checks the size
+/// first ([`check_campaign`]); [`fly`] does.
 pub fn fly_fleet(fleet: &Fleet, world: &World, options: FlyOptions) -> FlyVerdict {
     let cfg = sim_config(&options);
     let campaign = sortie_sim::monte_carlo(fleet, world, &cfg, options.runs, options.seed);
@@ -248,39 +373,360 @@ pub struct PlanDir {
     /// The plan's frame, recovered from the blobs' origin (the planner's `map::Frame` origin,
     /// stored rounded to 1e-7° ≈ 1 cm): ENU metres ↔ lon/lat as in `plan.geojson`.
     pub frame: crate::map::Frame,
+    /// What the whole-plan check could not check (e.g. no `report.json` to compare the blobs'
+    /// CRCs with), for the console.
+    pub unchecked: Vec<String>,
 }
 
-/// Reads the blobs and the true obstacles of a plan directory.
-pub fn load_plan_dir(dir: &std::path::Path) -> Result<PlanDir, String> {
-    let mut blobs = Vec::new();
-    for k in 1.. {
-        let p = dir.join(format!("vehicle-{k}.sortie"));
-        if !p.exists() {
-            break;
-        }
-        blobs.push(std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?);
-    }
-    let Some(first) = blobs.first() else {
-        return Err(format!(
-            "{}: no vehicle-1.sortie: not a plan directory",
-            dir.display()
-        ));
+/// A mission blob file that cannot be flown.
+#[derive(Debug, thiserror::Error)]
+pub enum BlobFileError {
+    /// The file cannot be read.
+    #[error("{}: cannot read", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Longer than any blob can be.
+    #[error(
+        "{}: more than {max} bytes, the largest a mission blob can be \
+         (sortie_core::config::MAX_BLOB_BYTES): not a mission blob",
+        path.display()
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit, bytes.
+        max: usize,
+    },
+    /// The bytes are not a valid blob.
+    #[error("{}: not a valid mission blob: {error}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's verdict.
+        error: sortie_core::mission::DecodeError,
+    },
+}
+
+/// Reads a mission blob file: at most [`MAX_BLOB_BYTES`] + 1 bytes are read (a longer file,
+/// `/dev/zero` included, is refused without reading on), and the bytes are decoded and
+/// validated. Returns the bytes and the decoded mission.
+pub fn read_blob(path: &Path) -> Result<(Vec<u8>, Mission), BlobFileError> {
+    use std::io::Read;
+    let read = |source| BlobFileError::Read {
+        path: path.to_path_buf(),
+        source,
     };
-    let m = sortie_core::mission::decode(first)
-        .map_err(|e| format!("{}: vehicle-1.sortie is rejected: {e:?}", dir.display()))?;
+    let file = std::fs::File::open(path).map_err(read)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_BLOB_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(read)?;
+    if bytes.len() > MAX_BLOB_BYTES {
+        return Err(BlobFileError::TooLarge {
+            path: path.to_path_buf(),
+            max: MAX_BLOB_BYTES,
+        });
+    }
+    let mission =
+        sortie_core::mission::decode(&bytes).map_err(|error| BlobFileError::Invalid {
+            path: path.to_path_buf(),
+            error,
+        })?;
+    Ok((bytes, mission))
+}
+
+/// The CRC-32 a blob carries in its header (bytes 12..16, over the header and payload), as 8
+/// hex digits; `None` for bytes too short to hold a header.
+pub fn blob_crc32(bytes: &[u8]) -> Option<String> {
+    let b: [u8; 4] = bytes.get(12..16)?.try_into().ok()?;
+    Some(format!("{:08x}", u32::from_le_bytes(b)))
+}
+
+/// Why a plan folder cannot be flown as a whole.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanDirError {
+    /// No `vehicle-1.sortie`.
+    #[error("{}: no vehicle-1.sortie: not a plan folder", dir.display())]
+    NotAPlan {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// The folder cannot be listed.
+    #[error("{}: cannot list the plan folder", dir.display())]
+    List {
+        /// The folder.
+        dir: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A blob of the fleet is not there.
+    #[error(
+        "{}: {missing} is missing: {by} (refusing to fly part of a fleet; pass --partial to \
+         fly the blobs that are there)",
+        dir.display()
+    )]
+    Missing {
+        /// The folder.
+        dir: PathBuf,
+        /// The missing file.
+        missing: String,
+        /// What says it belongs to the plan.
+        by: String,
+    },
+    /// A blob that does not belong with the others.
+    #[error(
+        "{}: not from the same plan as the other blobs: {why} (pass --partial to fly them \
+         anyway)",
+        path.display()
+    )]
+    Foreign {
+        /// The blob.
+        path: PathBuf,
+        /// What differs.
+        why: String,
+    },
+    /// A blob file.
+    #[error(transparent)]
+    Blob(#[from] BlobFileError),
+    /// `plan.geojson` or `report.json` cannot be read or used.
+    #[error("{}: {message}", path.display())]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// `vehicle-<k>.sortie` → k.
+fn vehicle_number(name: &str) -> Option<usize> {
+    let k = name.strip_prefix("vehicle-")?.strip_suffix(".sortie")?;
+    if k.is_empty() || !k.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    k.parse().ok()
+}
+
+/// The per-vehicle `(blob, blob_crc32)` of a plan's `report.json`, and its `vehicles`.
+struct ReportedFleet {
+    vehicles: usize,
+    crcs: Vec<(String, Option<String>)>,
+}
+
+fn reported_fleet(v: &serde_json::Value) -> Option<ReportedFleet> {
+    let vehicles = usize::try_from(v.get("vehicles")?.as_u64()?).ok()?;
+    let crcs = v
+        .get("per_vehicle")
+        .and_then(serde_json::Value::as_array)
+        .map(|a| {
+            a.iter()
+                .filter_map(|r| {
+                    let blob = r.get("blob")?.as_str()?.to_string();
+                    let crc = r
+                        .get("blob_crc32")
+                        .and_then(serde_json::Value::as_str)
+                        .map(str::to_string);
+                    Some((blob, crc))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    Some(ReportedFleet { vehicles, crcs })
+}
+
+/// Checks that the blobs `found` (by vehicle number, sorted) of `dir` make one whole plan: the
+/// numbers run 1..=n with none missing, every blob is vehicle k of a fleet of n with the first
+/// blob's origin, budget and profile, and — where `report.json` lists them — the plan's fleet
+/// size and each blob's CRC. Returns what could not be checked.
+fn check_whole(
+    dir: &Path,
+    found: &[(usize, Vec<u8>, Mission)],
+    report: Option<&ReportedFleet>,
+) -> Result<Vec<String>, PlanDirError> {
+    let name = |k: usize| format!("vehicle-{k}.sortie");
+    let first = &found[0].2;
+    let fleet = usize::from(first.fleet_size);
+    let n = found.len().max(fleet).max(report.map_or(0, |r| r.vehicles));
+    for k in 1..=n {
+        if !found.iter().any(|(j, _, _)| *j == k) {
+            let by = match report {
+                Some(r) if r.vehicles >= k => {
+                    format!("report.json plans {} vehicles", r.vehicles)
+                }
+                _ if fleet >= k => format!(
+                    "{} is vehicle {} of a fleet of {fleet}",
+                    name(found[0].0),
+                    first.vehicle_id + 1
+                ),
+                _ => format!("the folder holds {}", name(found[found.len() - 1].0)),
+            };
+            return Err(PlanDirError::Missing {
+                dir: dir.to_path_buf(),
+                missing: name(k),
+                by,
+            });
+        }
+    }
+    let foreign = |k: usize, why: String| PlanDirError::Foreign {
+        path: dir.join(name(k)),
+        why,
+    };
+    if let Some(r) = report
+        && r.vehicles != found.len()
+    {
+        return Err(foreign(
+            found.len(),
+            format!(
+                "report.json plans {} vehicles, the folder holds {} blobs",
+                r.vehicles,
+                found.len()
+            ),
+        ));
+    }
+    for (k, bytes, m) in found {
+        let k = *k;
+        if usize::from(m.fleet_size) != found.len() {
+            return Err(foreign(
+                k,
+                format!(
+                    "it is a blob of a fleet of {}, the folder holds {} blobs",
+                    m.fleet_size,
+                    found.len()
+                ),
+            ));
+        }
+        if usize::from(m.vehicle_id) + 1 != k {
+            return Err(foreign(
+                k,
+                format!("it holds vehicle {}, not vehicle {k}", m.vehicle_id + 1),
+            ));
+        }
+        if m.origin != first.origin {
+            return Err(foreign(
+                k,
+                format!(
+                    "its mission origin differs from {}'s (another map or area)",
+                    name(found[0].0)
+                ),
+            ));
+        }
+        if m.budget != first.budget || m.profile != first.profile {
+            return Err(foreign(
+                k,
+                format!(
+                    "its error budget or vehicle profile differs from {}'s",
+                    name(found[0].0)
+                ),
+            ));
+        }
+        let listed = report.and_then(|r| r.crcs.iter().find(|(b, _)| *b == name(k)));
+        if let (Some((_, Some(want))), Some(got)) = (listed, blob_crc32(bytes))
+            && *want != got
+        {
+            return Err(foreign(
+                k,
+                format!("its CRC-32 is {got}, report.json's plan has {want}"),
+            ));
+        }
+    }
+    let mut unchecked = Vec::new();
+    let has_crcs = report.is_some_and(|r| r.crcs.iter().any(|(_, c)| c.is_some()));
+    if !has_crcs {
+        unchecked.push(
+            "no blob CRCs in report.json: the blobs were checked against each other only \
+             (fleet size, vehicle numbers, origin, budget, profile)"
+                .to_string(),
+        );
+    }
+    Ok(unchecked)
+}
+
+/// Reads the blobs and the true obstacles of a plan directory. With `whole`, the blobs must
+/// make the whole plan ([`check_whole`]: none missing, none foreign); without, the blobs that
+/// are there are flown, in vehicle order.
+pub fn load_plan_dir(dir: &Path, whole: bool) -> Result<PlanDir, PlanDirError> {
+    let list = |source| PlanDirError::List {
+        dir: dir.to_path_buf(),
+        source,
+    };
+    let mut numbers: Vec<usize> = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(list)? {
+        let entry = entry.map_err(list)?;
+        if let Some(k) = vehicle_number(&entry.file_name().to_string_lossy()) {
+            numbers.push(k);
+        }
+    }
+    numbers.sort_unstable();
+    numbers.dedup();
+    if numbers.is_empty() {
+        return Err(PlanDirError::NotAPlan {
+            dir: dir.to_path_buf(),
+        });
+    }
+    if numbers.len() > sortie_core::config::MAX_VEHICLES {
+        return Err(PlanDirError::File {
+            path: dir.to_path_buf(),
+            message: format!(
+                "{} vehicle blobs, more than a fleet can have ({})",
+                numbers.len(),
+                sortie_core::config::MAX_VEHICLES
+            ),
+        });
+    }
+    let mut found = Vec::with_capacity(numbers.len());
+    for k in numbers {
+        let (bytes, m) = read_blob(&dir.join(format!("vehicle-{k}.sortie")))?;
+        found.push((k, bytes, m));
+    }
+    let report_path = dir.join("report.json");
+    let report = read_json_if_there(&report_path)?;
+    let unchecked = if whole {
+        check_whole(dir, &found, report.as_ref().and_then(reported_fleet).as_ref())?
+    } else {
+        Vec::new()
+    };
+    let m = found[0].2.clone();
     let frame = crate::map::Frame::new(
         f64::from(m.origin.lon_e7) * 1e-7,
         f64::from(m.origin.lat_e7) * 1e-7,
     );
-    let gj = dir.join("plan.geojson");
-    let text = std::fs::read_to_string(&gj).map_err(|e| format!("{}: {e}", gj.display()))?;
+    let obstacles_enu = plan_obstacles(&dir.join("plan.geojson"), &frame)?;
+    let wind = match &report {
+        Some(v) => plan_wind(&report_path, v)?,
+        None => None,
+    };
+    Ok(PlanDir {
+        blobs: found.into_iter().map(|(_, b, _)| b).collect(),
+        obstacles_enu,
+        e_map_m: f64::from(m.budget.e_map),
+        separation_m: f64::from(m.failsafe.separation),
+        wind,
+        frame,
+        unchecked,
+    })
+}
+
+/// The obstacles' outer rings of a `plan.geojson`, ENU metres in `frame`.
+fn plan_obstacles(
+    gj: &Path,
+    frame: &crate::map::Frame,
+) -> Result<Vec<Vec<[f64; 2]>>, PlanDirError> {
+    let bad = |message: String| PlanDirError::File {
+        path: gj.to_path_buf(),
+        message,
+    };
+    let text = std::fs::read_to_string(gj).map_err(|e| bad(format!("cannot read: {e}")))?;
     let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", gj.display()))?;
+        serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
     let mut obstacles_enu = Vec::new();
     for (i, f) in v
         .get("features")
         .and_then(serde_json::Value::as_array)
-        .ok_or_else(|| format!("{}: no features", gj.display()))?
+        .ok_or_else(|| bad("no features".into()))?
         .iter()
         .enumerate()
     {
@@ -293,50 +739,55 @@ pub fn load_plan_dir(dir: &std::path::Path) -> Result<PlanDir, String> {
         let ring = f
             .pointer("/geometry/coordinates/0")
             .and_then(serde_json::Value::as_array)
-            .ok_or_else(|| format!("{}: feature {i}: obstacle without a ring", gj.display()))?;
+            .ok_or_else(|| bad(format!("feature {i}: obstacle without a ring")))?;
         let mut pts = Vec::with_capacity(ring.len());
         for c in ring {
             let (Some(lon), Some(lat)) = (
                 c.get(0).and_then(serde_json::Value::as_f64),
                 c.get(1).and_then(serde_json::Value::as_f64),
             ) else {
-                return Err(format!("{}: feature {i}: bad coordinate", gj.display()));
+                return Err(bad(format!("feature {i}: bad coordinate")));
             };
             pts.push(frame.to_enu(lon, lat));
         }
         obstacles_enu.push(pts);
     }
-    Ok(PlanDir {
-        blobs,
-        obstacles_enu,
-        e_map_m: f64::from(m.budget.e_map),
-        separation_m: f64::from(m.failsafe.separation),
-        wind: plan_wind(&dir.join("report.json"))?,
-        frame,
-    })
+    Ok(obstacles_enu)
 }
 
-/// The `wind` of a plan's `report.json`: `None` if the file or the field is absent, an error
-/// naming the file if it is not a valid wind.
-fn plan_wind(path: &std::path::Path) -> Result<Option<Wind>, String> {
+/// A JSON file, or `None` if it is not there.
+fn read_json_if_there(path: &Path) -> Result<Option<serde_json::Value>, PlanDirError> {
+    let bad = |message: String| PlanDirError::File {
+        path: path.to_path_buf(),
+        message,
+    };
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(format!("{}: {e}", path.display())),
+        Err(e) => return Err(bad(format!("cannot read: {e}"))),
     };
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("{}: not JSON: {e}", path.display()))?;
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| bad(format!("not JSON: {e}")))
+}
+
+/// The `wind` of a plan's `report.json`: `None` if the field is absent, an error naming the
+/// file if it is not a valid wind.
+fn plan_wind(path: &Path, v: &serde_json::Value) -> Result<Option<Wind>, PlanDirError> {
+    let bad = |message: String| PlanDirError::File {
+        path: path.to_path_buf(),
+        message,
+    };
     let Some(w) = v.get("wind") else {
         return Ok(None);
     };
     let wind: Wind = serde_json::from_value(w.clone()).map_err(|e| {
-        format!(
-            "{}: `wind` is not {{\"speed\": M/S, \"from_deg\": DEG}}: {e}",
-            path.display()
-        )
+        bad(format!(
+            "`wind` is not {{\"speed\": M/S, \"from_deg\": DEG}}: {e}"
+        ))
     })?;
     wind.validate()
-        .map_err(|e| format!("{}: `wind`: {e}", path.display()))?;
+        .map_err(|e| bad(format!("`wind`: {e}")))?;
     Ok(Some(wind))
 }
 

@@ -121,6 +121,9 @@ impl Inputs {
             &LoadOptions {
                 area_lonlat: None,
                 margin_m: config.roadmap.area_margin_m,
+                max_extent_km: request
+                    .max_extent_km
+                    .unwrap_or(config.roadmap.max_extent_km),
             },
         )?;
         Ok(Inputs {

@@ -48,6 +48,9 @@ pub struct VehicleReport {
     pub blob: String,
     /// Blob size, bytes.
     pub blob_bytes: usize,
+    /// The blob's own CRC-32 (header bytes 12..16, over its header and payload), as 8 hex
+    /// digits: `sortie simulate <DIR>` checks each blob of the folder against it.
+    pub blob_crc32: String,
     /// Targets visited.
     pub targets: usize,
     /// Launch to landing, s.

@@ -173,6 +173,9 @@ pub struct PlanInputs {
     pub seed: u64,
     /// Write the blobs even if conflicts remain.
     pub allow_conflicts: bool,
+    /// Largest width or height of the mission area, km (`--max-extent-km`); `None`: the
+    /// configuration's `[roadmap] max_extent_km`.
+    pub max_extent_km: Option<f64>,
 }
 
 impl PlanInputs {
@@ -191,6 +194,7 @@ impl PlanInputs {
             wind: None,
             seed: 0,
             allow_conflicts: false,
+            max_extent_km: None,
         }
     }
 }

@@ -18,6 +18,9 @@ pub struct RoadmapParams {
     pub arc_max_deviation_m: f64,
     /// Margin added around the obstacles' bounding box when no `--area` is given, metres.
     pub area_margin_m: f64,
+    /// Largest width or height of the mission area, km (default 20): a larger map or `--area`
+    /// is refused before any work, naming the features farthest apart.
+    pub max_extent_km: f64,
     /// Edges whose clearance (distance to the buffered obstacles) is at most this are dropped as
     /// touching, metres.
     pub min_clearance_m: f64,
@@ -52,6 +55,7 @@ impl Default for RoadmapParams {
             arc_segments_per_quarter: 8,
             arc_max_deviation_m: 0.05,
             area_margin_m: crate::map::DEFAULT_AREA_MARGIN_M,
+            max_extent_km: crate::map::DEFAULT_MAX_EXTENT_KM,
             min_clearance_m: 0.0,
             spur_max_length_m: 30.0,
             prune_dead_ends: false,
@@ -79,6 +83,9 @@ impl RoadmapParams {
         }
         if !(self.area_margin_m.is_finite() && self.area_margin_m >= 0.0) {
             return Err(("area_margin_m", "must be finite and non-negative"));
+        }
+        if !(self.max_extent_km.is_finite() && self.max_extent_km > 0.0) {
+            return Err(("max_extent_km", "must be a positive number of km"));
         }
         if !(self.min_clearance_m.is_finite() && self.min_clearance_m >= 0.0) {
             return Err(("min_clearance_m", "must be finite and non-negative"));

@@ -3,6 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The strongest wind accepted, m/s (a hurricane's; no small UAV flies in it, and the wind
+/// triangle stays well inside `f64`).
+pub const MAX_SPEED_MPS: f64 = 100.0;
+
 /// A steady horizontal wind. `from_deg` is the meteorological direction the wind blows *from*,
 /// degrees clockwise from north (a north wind, 0°, blows towards the south).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -21,17 +25,18 @@ impl Wind {
         from_deg: 0.0,
     };
 
-    /// Checks that the speed is a finite number ≥ 0 and the direction finite.
+    /// Checks that the speed is a number in [0, [`MAX_SPEED_MPS`]] and the direction one in
+    /// [0, 360).
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.speed.is_finite() && self.speed >= 0.0) {
+        if !(self.speed.is_finite() && (0.0..=MAX_SPEED_MPS).contains(&self.speed)) {
             return Err(format!(
-                "wind speed {}: must be a number of m/s ≥ 0",
+                "wind speed {}: must be a number of m/s in [0, {MAX_SPEED_MPS}]",
                 self.speed
             ));
         }
-        if !self.from_deg.is_finite() {
+        if !(self.from_deg.is_finite() && (0.0..360.0).contains(&self.from_deg)) {
             return Err(format!(
-                "wind direction {}: must be a number of degrees",
+                "wind direction {}: must be a number of degrees in [0, 360)",
                 self.from_deg
             ));
         }

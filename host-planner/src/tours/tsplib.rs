@@ -41,6 +41,17 @@ pub struct TsplibError {
     pub message: String,
 }
 
+/// The largest `DIMENSION` read: the solvers hold dense `n × n` matrices of `f64`, 200 MB at
+/// 5,000 nodes. A larger `DIMENSION` is refused on its line, before anything is allocated.
+pub const MAX_DIMENSION: usize = 5_000;
+/// The largest TSPLIB file read, bytes (a full 5,000-node matrix written with 9 characters per
+/// weight fits).
+pub const MAX_FILE_BYTES: usize = 256 << 20;
+/// The largest coordinate or explicit weight magnitude: distances up to ~3·10⁹ summed over
+/// [`MAX_DIMENSION`] legs stay below 2⁵³, so every TSPLIB distance and tour length is exact in
+/// `f64` (±1e308 would make them infinite).
+pub const MAX_MAGNITUDE: f64 = 1e9;
+
 fn err(line: usize, message: impl Into<String>) -> TsplibError {
     TsplibError {
         line,
@@ -62,6 +73,8 @@ pub fn parse(text: &str) -> Result<Instance, TsplibError> {
         .map(|(k, l)| (k + 1, l.trim()))
         .peekable();
     let mut weight_line = 0;
+    // The last data section read (name, line, entries): a data line after it has one too many.
+    let mut last_section: Option<(&str, usize, usize)> = None;
     while let Some((ln, line)) = lines.next() {
         if line.is_empty() {
             continue;
@@ -91,6 +104,16 @@ pub fn parse(text: &str) -> Result<Instance, TsplibError> {
                 if d == 0 {
                     return Err(err(ln, "DIMENSION must be at least 1"));
                 }
+                if d > MAX_DIMENSION {
+                    return Err(err(
+                        ln,
+                        format!(
+                            "DIMENSION {d} is more than the {MAX_DIMENSION} nodes sortie solves \
+                             (its distance matrix alone would take {:.1e} bytes)",
+                            (d as f64) * (d as f64) * 8.0
+                        ),
+                    ));
+                }
                 dim = Some(d);
             }
             "EDGE_WEIGHT_TYPE" => {
@@ -109,7 +132,8 @@ pub fn parse(text: &str) -> Result<Instance, TsplibError> {
             "DISPLAY_DATA_TYPE" | "NODE_COORD_TYPE" => {}
             "NODE_COORD_SECTION" => {
                 let d = dim.ok_or_else(|| err(ln, "NODE_COORD_SECTION before DIMENSION"))?;
-                let mut c = vec![None; d];
+                // Grown as coordinates arrive: a DIMENSION with few coordinates costs nothing.
+                let mut c: Vec<Option<[f64; 2]>> = Vec::new();
                 for _ in 0..d {
                     let (ln, l) = next_data_line(&mut lines, ln, "NODE_COORD_SECTION")?;
                     let f: Vec<&str> = l.split_whitespace().collect();
@@ -122,19 +146,25 @@ pub fn parse(text: &str) -> Result<Instance, TsplibError> {
                     if id == 0 || id > d {
                         return Err(err(ln, format!("node id {id} outside 1..={d}")));
                     }
-                    let x = number(f[1], ln)?;
-                    let y = number(f[2], ln)?;
+                    let x = bounded(f[1], ln)?;
+                    let y = bounded(f[2], ln)?;
+                    if c.len() < id {
+                        c.resize(id, None);
+                    }
                     if c[id - 1].replace([x, y]).is_some() {
                         return Err(err(ln, format!("node id {id} given twice")));
                     }
                 }
+                c.resize(d, None);
                 coords = Some(c);
+                last_section = Some(("NODE_COORD_SECTION", ln, d));
             }
             "DISPLAY_DATA_SECTION" => {
                 let d = dim.ok_or_else(|| err(ln, "DISPLAY_DATA_SECTION before DIMENSION"))?;
                 for _ in 0..d {
                     next_data_line(&mut lines, ln, "DISPLAY_DATA_SECTION")?;
                 }
+                last_section = Some(("DISPLAY_DATA_SECTION", ln, d));
             }
             "EDGE_WEIGHT_SECTION" => {
                 weight_line = ln;
@@ -147,7 +177,7 @@ pub fn parse(text: &str) -> Result<Instance, TsplibError> {
                 while weights.len() < want {
                     let (ln, l) = next_data_line(&mut lines, ln, "EDGE_WEIGHT_SECTION")?;
                     for tok in l.split_whitespace() {
-                        weights.push((ln, number(tok, ln)?));
+                        weights.push((ln, bounded(tok, ln)?));
                     }
                 }
                 if weights.len() > want {
@@ -156,8 +186,25 @@ pub fn parse(text: &str) -> Result<Instance, TsplibError> {
                         format!("EDGE_WEIGHT_SECTION has more than {want} values"),
                     ));
                 }
+                last_section = Some(("EDGE_WEIGHT_SECTION", ln, want));
             }
-            other => return Err(err(ln, format!("unknown keyword `{other}`"))),
+            other => {
+                let data = other
+                    .split_whitespace()
+                    .next()
+                    .is_some_and(|t| t.parse::<f64>().is_ok());
+                return Err(match last_section {
+                    Some((section, at, n)) if data => err(
+                        ln,
+                        format!(
+                            "`{line}`: more entries than the {n} of {section} (line {at}, \
+                             DIMENSION {}); fix DIMENSION or remove the extra lines",
+                            dim.unwrap_or(0)
+                        ),
+                    ),
+                    _ => err(ln, format!("unknown keyword `{other}`")),
+                });
+            }
         }
     }
     let dim = dim.ok_or_else(|| err(0, "missing DIMENSION"))?;
@@ -221,6 +268,21 @@ fn number(tok: &str, ln: usize) -> Result<f64, TsplibError> {
         .ok()
         .filter(|v| v.is_finite())
         .ok_or_else(|| err(ln, format!("`{tok}` is not a number")))
+}
+
+/// A number within ±[`MAX_MAGNITUDE`].
+fn bounded(tok: &str, ln: usize) -> Result<f64, TsplibError> {
+    let v = number(tok, ln)?;
+    if v.abs() > MAX_MAGNITUDE {
+        return Err(err(
+            ln,
+            format!(
+                "`{tok}` is beyond ±{MAX_MAGNITUDE:e}: distances and tour lengths would overflow \
+                 or lose precision"
+            ),
+        ));
+    }
+    Ok(v)
 }
 
 fn weight_count(fmt: &str, d: usize) -> Option<usize> {

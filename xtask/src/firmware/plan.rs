@@ -31,7 +31,9 @@ pub fn run_plan(map: &Path, vehicles: usize, seed: u64, out: &Path) -> Result<Pa
             .arg("--seed")
             .arg(seed.to_string())
             .arg("--out")
-            .arg(out),
+            .arg(out)
+            // The folder is xtask's scratch space (an earlier sortie wrote it without a marker).
+            .arg("--force"),
     )
     .with_context(|| format!("`sortie plan` over {}", map.display()))?;
     let blob = out.join("vehicle-1.sortie");

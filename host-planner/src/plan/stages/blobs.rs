@@ -80,6 +80,7 @@ pub fn blobs(
             vehicle: k + 1,
             blob: format!("vehicle-{}.sortie", k + 1),
             blob_bytes: b.bytes.len(),
+            blob_crc32: crate::plan::fly::blob_crc32(&b.bytes).unwrap_or_default(),
             targets: s.visits.len(),
             tour_time_s: r3(s.tour_time_s),
             launch_t_s: r3(s.launch_t),
