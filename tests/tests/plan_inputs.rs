@@ -111,17 +111,24 @@ fn a_malformed_targets_file_names_the_line() {
 fn an_output_directory_with_other_files_is_refused_and_left_alone() {
     let dir = temp_dir("foreign-out");
     std::fs::write(dir.join("thesis.tex"), b"precious").unwrap();
-    let e = output::check_dir(&dir, &output::is_plan_file).unwrap_err();
+    let e = output::OutputDir::claim(&dir, output::PLAN, false, &[]).unwrap_err();
     assert!(e.to_string().contains("thesis.tex"), "{e}");
-    let p = plan::plan(&leeds(2)).unwrap();
-    let e = output::write_files(&dir, &p.files("summary")).unwrap_err();
     assert!(e.to_string().contains("refusing"), "{e}");
     assert_eq!(std::fs::read(dir.join("thesis.tex")).unwrap(), b"precious");
-    assert!(!dir.join("vehicle-1.sortie").exists());
-    // A directory holding only an earlier plan is fine, and stale blobs are removed.
-    let out = temp_dir("own-out");
+    assert!(!dir.join(".sortie-plan").exists(), "no marker in a refused folder");
+    // A folder sortie plan created (its marker) is rewritten, and stale blobs are removed.
+    let p = plan::plan(&leeds(2)).unwrap();
+    let out = temp_dir("own-out").join("plan");
+    output::OutputDir::claim(&out, output::PLAN, false, &[])
+        .unwrap()
+        .write(&p.files("summary"))
+        .unwrap();
+    assert!(out.join(".sortie-plan").is_file());
     std::fs::write(out.join("vehicle-9.sortie"), b"old").unwrap();
-    output::write_files(&out, &p.files("summary")).unwrap();
+    output::OutputDir::claim(&out, output::PLAN, false, &[])
+        .unwrap()
+        .write(&p.files("summary"))
+        .unwrap();
     assert!(out.join("vehicle-2.sortie").exists() && !out.join("vehicle-9.sortie").exists());
 }
 

@@ -117,7 +117,7 @@ pub enum MapError {
     BadExtentLimit(f64),
     /// A vertex is not a WGS84 longitude/latitude.
     #[error(
-        "map {path}: feature {feature}: invalid coordinates [{lon}, {lat}] (expected longitude \
+        "map {path}: feature {feature}: invalid coordinates [{lon:?}, {lat:?}] (expected longitude \
          in [-180, 180] and latitude in [-90, 90] degrees)"
     )]
     BadCoordinate {

@@ -30,13 +30,13 @@ impl Wind {
     pub fn validate(&self) -> Result<(), String> {
         if !(self.speed.is_finite() && (0.0..=MAX_SPEED_MPS).contains(&self.speed)) {
             return Err(format!(
-                "wind speed {}: must be a number of m/s in [0, {MAX_SPEED_MPS}]",
+                "wind speed {:?}: must be a number of m/s in [0, {MAX_SPEED_MPS}]",
                 self.speed
             ));
         }
         if !(self.from_deg.is_finite() && (0.0..360.0).contains(&self.from_deg)) {
             return Err(format!(
-                "wind direction {}: must be a number of degrees in [0, 360)",
+                "wind direction {:?}: must be a number of degrees in [0, 360)",
                 self.from_deg
             ));
         }
@@ -181,9 +181,13 @@ mod tests {
             ("4,270,1", "SPEED,FROM_DEG"),
             ("x,270", "speed `x`"),
             ("4,west", "direction `west`"),
-            ("-1,90", "≥ 0"),
-            ("inf,90", "≥ 0"),
+            ("-1,90", "m/s in [0, 100]"),
+            ("inf,90", "m/s in [0, 100]"),
+            ("101,90", "m/s in [0, 100]"),
             ("4,NaN", "direction"),
+            ("4,1e30", "degrees in [0, 360)"),
+            ("4,360", "degrees in [0, 360)"),
+            ("4,-90", "degrees in [0, 360)"),
         ] {
             let e = bad.parse::<Wind>().unwrap_err();
             assert!(e.contains(says), "{bad}: {e}");
