@@ -220,7 +220,10 @@ mod tests {
         let e = chain(
             split_plan_section("[plan]\nwind = { speed = -4.0, from_deg = 270.0 }\n").unwrap_err(),
         );
-        assert!(e.contains("[plan] wind") && e.contains("in [0, 100]"), "{e}");
+        assert!(
+            e.contains("[plan] wind") && e.contains("in [0, 100]"),
+            "{e}"
+        );
         let e = chain(
             split_plan_section("[plan]\nwind = { speed = 4.0, from = 270.0 }\n").unwrap_err(),
         );

@@ -147,7 +147,10 @@ fn fixture(bin: &Path) -> PathBuf {
     );
     w(
         "huge-lon.geojson",
-        &geojson(&[&a, "[[1e308,50.1],[14.411,50.1],[14.411,50.11],[1e308,50.1]]"]),
+        &geojson(&[
+            &a,
+            "[[1e308,50.1],[14.411,50.1],[14.411,50.11],[1e308,50.1]]",
+        ]),
     );
     w(
         "far.geojson",
@@ -208,12 +211,18 @@ fn fixture(bin: &Path) -> PathBuf {
         ("user-roadmap", "report.json"),
     ] {
         std::fs::create_dir_all(dir.join(folder)).expect("mkdir");
-        w(&format!("{folder}/{file}"), "the user's own, not sortie's\n");
+        w(
+            &format!("{folder}/{file}"),
+            "the user's own, not sortie's\n",
+        );
     }
     w("a-file", "the user's file, not a folder\n");
 
     // Two real plans: 3 vehicles over Leeds, 3 over Prague (another map, another origin).
-    for (map, out) in [("leeds-campus.geojson", "plan"), ("prague-bubenec.geojson", "other")] {
+    for (map, out) in [
+        ("leeds-campus.geojson", "plan"),
+        ("prague-bubenec.geojson", "other"),
+    ] {
         let config = config_for(map, &dir);
         let local = if map.starts_with("leeds") {
             "leeds.geojson"

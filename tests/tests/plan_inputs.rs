@@ -115,7 +115,10 @@ fn an_output_directory_with_other_files_is_refused_and_left_alone() {
     assert!(e.to_string().contains("thesis.tex"), "{e}");
     assert!(e.to_string().contains("refusing"), "{e}");
     assert_eq!(std::fs::read(dir.join("thesis.tex")).unwrap(), b"precious");
-    assert!(!dir.join(".sortie-plan").exists(), "no marker in a refused folder");
+    assert!(
+        !dir.join(".sortie-plan").exists(),
+        "no marker in a refused folder"
+    );
     // A folder sortie plan created (its marker) is rewritten, and stale blobs are removed.
     let p = plan::plan(&leeds(2)).unwrap();
     let out = temp_dir("own-out").join("plan");

@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 
-
 /// Arguments of `sortie inspect`.
 #[derive(Debug, clap::Args)]
 pub struct Args {

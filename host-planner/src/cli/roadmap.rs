@@ -151,7 +151,9 @@ fn roadmap_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<()> {
     }
     let mut files: Vec<(String, Vec<u8>)> = vec![(
         "roadmap.geojson".into(),
-        roadmap::layers::geojson(&map, &build).to_string().into_bytes(),
+        roadmap::layers::geojson(&map, &build)
+            .to_string()
+            .into_bytes(),
     )];
     let mut report_json = report(args, &cfg, &budget, &map, &build);
     if let Some(profile) = &args.profile {

@@ -343,7 +343,10 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
         _ => ([0.0; 3], "calm".to_string()),
     };
     let fleet = fly::fleet(d.blobs).map_err(anyhow::Error::msg)?;
-    let trace = args.trace.as_ref().map(|_| (args.trace_runs, args.trace_every));
+    let trace = args
+        .trace
+        .as_ref()
+        .map(|_| (args.trace_runs, args.trace_every));
     fly::check_campaign(&fleet, args.runs, trace)?;
     let options = fly::FlyOptions {
         runs: args.runs,

@@ -426,7 +426,11 @@ fn listed(warnings: &[MapWarning]) -> String {
         return String::new();
     }
     let mut s = String::from(": ");
-    let shown: Vec<String> = warnings.iter().take(SHOWN).map(ToString::to_string).collect();
+    let shown: Vec<String> = warnings
+        .iter()
+        .take(SHOWN)
+        .map(ToString::to_string)
+        .collect();
     s.push_str(&shown.join("; "));
     if warnings.len() > SHOWN {
         s.push_str(&format!("; and {} more", warnings.len() - SHOWN));
@@ -443,8 +447,7 @@ fn check_coordinates(path: &Path, features: &[RawFeature]) -> Result<(), MapErro
             .iter()
             .flat_map(|p| std::iter::once(&p.exterior).chain(&p.holes));
         for &[lon, lat] in rings.flatten() {
-            let ok =
-                lon.is_finite() && lat.is_finite() && lon.abs() <= 180.0 && lat.abs() <= 90.0;
+            let ok = lon.is_finite() && lat.is_finite() && lon.abs() <= 180.0 && lat.abs() <= 90.0;
             if !ok {
                 return Err(MapError::BadCoordinate {
                     path: path.to_path_buf(),
@@ -524,7 +527,10 @@ fn check_extent(
     let what = match (opts.area_lonlat, ids) {
         (Some(a), _) => format!("--area {},{},{},{}", a[0], a[1], a[2], a[3]),
         (None, Some(ids)) if w > limit_m => {
-            format!("from feature {} in the west to {} in the east", ids[0], ids[2])
+            format!(
+                "from feature {} in the west to {} in the east",
+                ids[0], ids[2]
+            )
         }
         (None, Some(ids)) => format!(
             "from feature {} in the south to {} in the north",

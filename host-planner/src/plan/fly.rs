@@ -15,8 +15,8 @@ use sortie_sim::{
 
 use std::path::{Path, PathBuf};
 
-use sortie_core::mission::Mission;
 use sortie_core::config::MAX_BLOB_BYTES;
+use sortie_core::mission::Mission;
 
 use crate::export::trace_geojson::TracedRun;
 
@@ -431,11 +431,10 @@ pub fn read_blob(path: &Path) -> Result<(Vec<u8>, Mission), BlobFileError> {
             max: MAX_BLOB_BYTES,
         });
     }
-    let mission =
-        sortie_core::mission::decode(&bytes).map_err(|error| BlobFileError::Invalid {
-            path: path.to_path_buf(),
-            error,
-        })?;
+    let mission = sortie_core::mission::decode(&bytes).map_err(|error| BlobFileError::Invalid {
+        path: path.to_path_buf(),
+        error,
+    })?;
     Ok((bytes, mission))
 }
 
@@ -685,7 +684,11 @@ pub fn load_plan_dir(dir: &Path, whole: bool) -> Result<PlanDir, PlanDirError> {
     let report_path = dir.join("report.json");
     let report = read_json_if_there(&report_path)?;
     let unchecked = if whole {
-        check_whole(dir, &found, report.as_ref().and_then(reported_fleet).as_ref())?
+        check_whole(
+            dir,
+            &found,
+            report.as_ref().and_then(reported_fleet).as_ref(),
+        )?
     } else {
         Vec::new()
     };
@@ -786,8 +789,7 @@ fn plan_wind(path: &Path, v: &serde_json::Value) -> Result<Option<Wind>, PlanDir
             "`wind` is not {{\"speed\": M/S, \"from_deg\": DEG}}: {e}"
         ))
     })?;
-    wind.validate()
-        .map_err(|e| bad(format!("`wind`: {e}")))?;
+    wind.validate().map_err(|e| bad(format!("`wind`: {e}")))?;
     Ok(Some(wind))
 }
 

@@ -401,11 +401,13 @@ mod tests {
         let dir = temp("owned");
         let out = OutputDir::claim(&dir, PLAN, false, &[]).unwrap();
         assert!(dir.join(".sortie-plan").is_file());
-        out.write(&[("report.json".into(), b"{}".to_vec())]).unwrap();
+        out.write(&[("report.json".into(), b"{}".to_vec())])
+            .unwrap();
         // Rewriting our own files is fine and drops stale ones.
         std::fs::write(dir.join("vehicle-9.sortie"), b"old").unwrap();
         let out = OutputDir::claim(&dir, PLAN, false, &[]).unwrap();
-        out.write(&[("report.json".into(), b"{1}".to_vec())]).unwrap();
+        out.write(&[("report.json".into(), b"{1}".to_vec())])
+            .unwrap();
         assert!(!dir.join("vehicle-9.sortie").exists());
         // A foreign file in our folder is refused and left alone.
         std::fs::write(dir.join("mine.txt"), b"precious").unwrap();
@@ -424,7 +426,8 @@ mod tests {
         // Forced: our names are written, nothing else is touched, no marker is left.
         std::fs::write(user.join("vehicle-7.sortie"), b"the user's").unwrap();
         let out = OutputDir::claim(&user, PLAN, true, &[]).unwrap();
-        out.write(&[("report.json".into(), b"{2}".to_vec())]).unwrap();
+        out.write(&[("report.json".into(), b"{2}".to_vec())])
+            .unwrap();
         assert_eq!(std::fs::read(user.join("report.json")).unwrap(), b"{2}");
         assert_eq!(
             std::fs::read(user.join("vehicle-7.sortie")).unwrap(),
@@ -438,7 +441,8 @@ mod tests {
     fn inputs_are_never_outputs_and_an_abandoned_new_folder_goes() {
         let dir = temp("inputs");
         let out = OutputDir::claim(&dir, PLAN, false, &[]).unwrap();
-        out.write(&[("plan.geojson".into(), b"{}".to_vec())]).unwrap();
+        out.write(&[("plan.geojson".into(), b"{}".to_vec())])
+            .unwrap();
         let map = dir.join("plan.geojson");
         let e = OutputDir::claim(&dir, PLAN, true, &[("--map", &map)]).unwrap_err();
         assert!(matches!(e, OutputError::InputIsOutput { .. }), "{e}");
@@ -448,7 +452,9 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
 
         let fresh = temp("fresh");
-        OutputDir::claim(&fresh, PLAN, false, &[]).unwrap().abandon();
+        OutputDir::claim(&fresh, PLAN, false, &[])
+            .unwrap()
+            .abandon();
         assert!(!fresh.exists());
     }
 }
