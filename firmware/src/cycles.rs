@@ -64,3 +64,37 @@ impl StepTimer {
         self.total = self.total.saturating_add(u64::from(span));
     }
 }
+
+/// Longest sleep between two reads of [`MonoClock`], ticks (half a SysTick wrap).
+pub const MAX_SLEEP_TICKS: u32 = RELOAD / 2;
+
+/// SysTick ticks per millisecond.
+pub const TICKS_PER_MS: u64 = CORE_CLOCK_HZ as u64 / 1000;
+
+/// A monotonic count of SysTick ticks, extended beyond the 24-bit counter. SysTick must be
+/// running ([`StepTimer::new`]), and [`MonoClock::now`] must be called at least every 0.67 s
+/// (one wrap of the counter at 25 MHz); the control loop polls it far more often.
+pub struct MonoClock {
+    last: u32,
+    total: u64,
+}
+
+impl MonoClock {
+    /// A clock counting from now.
+    pub fn new() -> Self {
+        Self {
+            last: SYST::get_current(),
+            total: 0,
+        }
+    }
+
+    /// Ticks since the clock was made.
+    pub fn now(&mut self) -> u64 {
+        let c = SYST::get_current();
+        self.total = self
+            .total
+            .saturating_add(u64::from(self.last.wrapping_sub(c) & RELOAD));
+        self.last = c;
+        self.total
+    }
+}

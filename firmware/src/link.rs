@@ -3,12 +3,16 @@
 //! Lock-step protocol with the host (`sortie_sim::fil`), one exchange per control period:
 //!
 //! * autopilot → core: `HEARTBEAT` (once per second) then `LOCAL_POSITION_NED`, whose
-//!   `time_boot_ms` is the clock of the control loop (`t = time_boot_ms / 1000` s);
+//!   `time_boot_ms` is the clock of the control loop: mission time is counted from the first
+//!   position received (`t = (time_boot_ms − first) / 1000` s), not from the autopilot's boot.
+//!   When no position comes for [`sortie_core::mavlink::POSITION_TIMEOUT_MS`], the core steps
+//!   without one, and then every control period on the companion's own clock, until positions
+//!   return;
 //! * core → autopilot: `HEARTBEAT` (once per second), one `STATUSTEXT` per logged event, and last
 //!   the velocity-only `SET_POSITION_TARGET_LOCAL_NED`, which closes the exchange. At the end of
 //!   the flight a final `STATUSTEXT` starting with `END ` comes before that last setpoint.
 
-use embedded_io::{Read, Write};
+use embedded_io::{Read, ReadReady, Write};
 use sortie_core::mavlink::{self, Header, LocalPositionNed, Message, Parser, ParserStats};
 
 /// System id of the vehicle (companion computer and autopilot share it).
@@ -30,7 +34,7 @@ pub struct Link<U> {
     pub io_errors: u32,
 }
 
-impl<U: Read + Write> Link<U> {
+impl<U: Read + ReadReady + Write> Link<U> {
     /// A link over `io`.
     pub const fn new(io: U) -> Self {
         Self {
@@ -47,15 +51,16 @@ impl<U: Read + Write> Link<U> {
         self.parser.stats()
     }
 
-    /// Blocks until the next `LOCAL_POSITION_NED` arrives; heartbeats are counted, every other
-    /// message and every dropped candidate frame is skipped.
-    pub fn wait_position(&mut self) -> LocalPositionNed {
+    /// Waits for the next `LOCAL_POSITION_NED` until `expired` says the wait is over (then
+    /// `None`); heartbeats are counted, every other message and every dropped candidate frame
+    /// is skipped. Bytes are read only when the stream has some, so the wait never blocks.
+    pub fn wait_position(&mut self, mut expired: impl FnMut() -> bool) -> Option<LocalPositionNed> {
         let mut chunk = [0u8; 64];
         loop {
             while let Some(r) = self.parser.poll() {
                 match r {
                     Ok(rx) => match rx.message {
-                        Message::LocalPositionNed(p) => return p,
+                        Message::LocalPositionNed(p) => return Some(p),
                         Message::Heartbeat(_) => {
                             self.heartbeats = self.heartbeats.saturating_add(1);
                         }
@@ -66,11 +71,20 @@ impl<U: Read + Write> Link<U> {
                     }
                 }
             }
-            match self.io.read(&mut chunk) {
-                Ok(n) => {
-                    for &b in chunk.get(..n).unwrap_or_default() {
-                        self.parser.push(b);
+            match self.io.read_ready() {
+                Ok(true) => match self.io.read(&mut chunk) {
+                    Ok(n) => {
+                        for &b in chunk.get(..n).unwrap_or_default() {
+                            self.parser.push(b);
+                        }
                     }
+                    Err(_) => self.io_errors = self.io_errors.saturating_add(1),
+                },
+                Ok(false) => {
+                    if expired() {
+                        return None;
+                    }
+                    core::hint::spin_loop();
                 }
                 Err(_) => self.io_errors = self.io_errors.saturating_add(1),
             }

@@ -14,6 +14,7 @@ mod blob;
 mod cycles;
 mod link;
 mod logger;
+mod sleep;
 mod stack;
 mod status;
 mod storage;
@@ -22,11 +23,14 @@ mod uart;
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
+use sortie_core::Vec3;
 use sortie_core::autopilot::{Autopilot, FlightState, StepInput};
 use sortie_core::mavlink::ned::{enu_to_ned, ned_to_enu};
-use sortie_core::mavlink::{Heartbeat, Message, SetPositionTargetLocalNed, StatusText, severity};
+use sortie_core::mavlink::{
+    Heartbeat, Message, POSITION_TIMEOUT_MS, SetPositionTargetLocalNed, StatusText, severity,
+};
 
-use crate::cycles::StepTimer;
+use crate::cycles::{MonoClock, StepTimer};
 use crate::link::{AUTOPILOT_COMPONENT, Link, SYSTEM_ID};
 use crate::status::{AlarmCounters, event_line, margin_name, state_name};
 use crate::text::Line;
@@ -47,6 +51,8 @@ const MAV_STATE_ACTIVE: u8 = 4;
 struct Flight {
     state: FlightState,
     steps: u32,
+    /// Steps run without a position (the autopilot was silent).
+    silent_steps: u32,
     last_t: f32,
     events: u32,
     alarms: AlarmCounters,
@@ -77,6 +83,11 @@ fn main() -> ! {
 }
 
 /// The control loop: one exchange per control period until the route is done or rejected.
+///
+/// Mission time is counted in whole milliseconds from the first position received. A position
+/// that does not come within [`POSITION_TIMEOUT_MS`] (then within one control period, while
+/// the autopilot stays silent) is a step without a fix, at the companion's own count of
+/// periods; the core dead-reckons and its lost-link failsafe acts after its timeout.
 fn fly(
     autopilot: &mut Autopilot,
     link: &mut Link<CmsdkUart>,
@@ -86,19 +97,73 @@ fn fly(
     let mut flight = Flight {
         state: autopilot.state(),
         steps: 0,
+        silent_steps: 0,
         last_t: 0.0,
         events: 0,
         alarms: AlarmCounters::default(),
     };
+    let period_ms = period_ms(autopilot);
+    let mut clock = timer.as_ref().map(|_| MonoClock::new());
+    // Autopilot time of the first position, mission time of the last step (ms), the tick by
+    // which the next step runs without a position, and the last position and velocity (ENU).
+    let mut epoch: Option<u32> = None;
+    let mut mission_ms: u32 = 0;
+    let mut deadline: u64 = 0;
+    let mut silent = false;
+    let mut last_fix = (Vec3::zeros(), Vec3::zeros());
+    let period_ticks = u64::from(period_ms) * cycles::TICKS_PER_MS;
+    let timeout_periods = POSITION_TIMEOUT_MS
+        .checked_div(period_ms)
+        .unwrap_or(1)
+        .max(1);
     loop {
-        let p = link.wait_position();
-        let t = p.time_boot_ms as f32 / 1000.0;
-        let mut input = StepInput::new(
-            t,
-            ned_to_enu([p.x, p.y, p.z]),
-            ned_to_enu([p.vx, p.vy, p.vz]),
-        );
+        let due = deadline;
+        let received = link.wait_position(|| match (&mut clock, epoch) {
+            // No clock, or no mission clock yet (before the first position): wait on.
+            (Some(c), Some(_)) => {
+                let now = c.now();
+                if now >= due {
+                    return true;
+                }
+                // While the autopilot is silent, sleep to the deadline (in slices the 24-bit
+                // SysTick cannot wrap twice in); otherwise poll, a position may come any time.
+                if silent {
+                    let left = (due - now).min(u64::from(cycles::MAX_SLEEP_TICKS));
+                    sleep::sleep_ticks(u32::try_from(left).unwrap_or(cycles::MAX_SLEEP_TICKS));
+                }
+                false
+            }
+            _ => false,
+        });
+        // Silent steps keep to the grid of control periods on the companion's clock: mission
+        // time advances one period per step, and a late wake-up only runs the next step sooner.
+        let (fresh, t_ms) = match received {
+            Some(p) => {
+                let first = *epoch.get_or_insert(p.time_boot_ms);
+                last_fix = (ned_to_enu([p.x, p.y, p.z]), ned_to_enu([p.vx, p.vy, p.vz]));
+                let now = clock.as_mut().map_or(0, MonoClock::now);
+                deadline =
+                    now.saturating_add(u64::from(POSITION_TIMEOUT_MS) * cycles::TICKS_PER_MS);
+                (true, p.time_boot_ms.wrapping_sub(first))
+            }
+            None => {
+                let periods = if silent { 1 } else { timeout_periods };
+                deadline = due.saturating_add(period_ticks);
+                flight.silent_steps = flight.silent_steps.saturating_add(1);
+                (
+                    false,
+                    mission_ms.saturating_add(periods.saturating_mul(period_ms)),
+                )
+            }
+        };
+        silent = !fresh;
+        mission_ms = t_ms;
+        let t = t_ms as f32 / 1000.0;
+        let mut input = StepInput::new(t, last_fix.0, last_fix.1);
+        input.fresh = fresh;
         input.blob = blob;
+        // The setpoint carries the autopilot's time of the step.
+        let time_boot_ms = epoch.unwrap_or(0).wrapping_add(t_ms);
 
         if let Some(tm) = timer.as_deref_mut() {
             tm.start();
@@ -142,7 +207,7 @@ fn fly(
         }
         link.send(&Message::SetPositionTargetLocalNed(
             SetPositionTargetLocalNed::velocity(
-                p.time_boot_ms,
+                time_boot_ms,
                 SYSTEM_ID,
                 AUTOPILOT_COMPONENT,
                 enu_to_ned(&out.velocity_setpoint),
@@ -155,11 +220,22 @@ fn fly(
     }
 }
 
+/// The mission's control period in whole milliseconds (at least 1).
+fn period_ms(autopilot: &Autopilot) -> u32 {
+    let ms = autopilot.mission().profile.period * 1000.0 + 0.5;
+    if (1.0..=1000.0).contains(&ms) {
+        ms as u32
+    } else {
+        10
+    }
+}
+
 /// The end-of-flight report on the host's stderr, one `SORTIE key=value ...` line per topic.
 fn report(flight: &Flight, link: &Link<CmsdkUart>, timer: Option<&StepTimer>) {
     let mut l = Line::<160>::new();
     l.str("SORTIE end state=").str(state_name(flight.state));
     l.str(" steps=").u64(u64::from(flight.steps));
+    l.str(" silent_steps=").u64(u64::from(flight.silent_steps));
     l.str(" t=").f32(flight.last_t, 2);
     l.str(" events=").u64(u64::from(flight.events)).str("\n");
     stderr_line(l.as_bytes());

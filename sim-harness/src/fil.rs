@@ -7,7 +7,8 @@
 //!
 //! * [`Firmware`]: the firmware over a byte stream (QEMU's `-serial tcp:` socket). One exchange
 //!   per control period: the host sends `HEARTBEAT` (once per second) + `LOCAL_POSITION_NED`
-//!   (`time_boot_ms` = the step's time, which is the firmware's only clock) in one write, and
+//!   (`time_boot_ms` = the autopilot's boot offset + the step's time; the firmware counts
+//!   mission time from the first one) in one write, and
 //!   reads until the firmware's `SET_POSITION_TARGET_LOCAL_NED` for that time, collecting the
 //!   `STATUSTEXT` lines before it (state changes `t=.. A>B`, alarms, and `END <state>` last).
 //! * [`InProcess`]: the same core `Autopilot` called directly, the pure-host reference.
@@ -109,6 +110,11 @@ pub trait Controller {
         position: Vec3,
         velocity: Vec3,
     ) -> Result<Reply, FilError>;
+
+    /// One step at `time_ms` without a position: the autopilot has gone silent. The firmware
+    /// runs it by itself on its own clock after [`mavlink::POSITION_TIMEOUT_MS`], then every
+    /// control period; nothing is sent, the setpoint for `time_ms` is awaited.
+    fn silent(&mut self, step: u64, time_ms: u32) -> Result<Reply, FilError>;
 }
 
 /// The core's `Autopilot` called in process: the pure-host reference.
@@ -116,6 +122,11 @@ pub trait Controller {
 pub struct InProcess {
     autopilot: Box<Autopilot>,
     blob: Vec<u8>,
+    /// The last position and velocity given (what the firmware keeps for a silent step).
+    last_fix: (Vec3, Vec3),
+    /// Autopilot time of the first position, ms: the mission clock counts from it, as the
+    /// firmware's does.
+    epoch: Option<u32>,
 }
 
 impl InProcess {
@@ -124,6 +135,26 @@ impl InProcess {
         Self {
             autopilot: Box::new(Autopilot::from_blob(&blob)),
             blob,
+            last_fix: (Vec3::zeros(), Vec3::zeros()),
+            epoch: None,
+        }
+    }
+
+    /// Mission time of the autopilot's `time_ms`, s.
+    fn mission_time(&self, time_ms: u32) -> f32 {
+        time_ms.wrapping_sub(self.epoch.unwrap_or(time_ms)) as f32 / 1000.0
+    }
+
+    fn run(&mut self, input: &StepInput<'_>) -> Reply {
+        let out = self.autopilot.step(input);
+        let mut texts = Vec::new();
+        while let Some(e) = self.autopilot.pop_event() {
+            texts.push(format!("{e:?}"));
+        }
+        Reply {
+            velocity_setpoint: out.velocity_setpoint,
+            state: out.state,
+            texts,
         }
     }
 }
@@ -136,18 +167,25 @@ impl Controller for InProcess {
         position: Vec3,
         velocity: Vec3,
     ) -> Result<Reply, FilError> {
-        let mut input = StepInput::new(time_ms as f32 / 1000.0, position, velocity);
-        input.blob = &self.blob;
-        let out = self.autopilot.step(&input);
-        let mut texts = Vec::new();
-        while let Some(e) = self.autopilot.pop_event() {
-            texts.push(format!("{e:?}"));
-        }
-        Ok(Reply {
-            velocity_setpoint: out.velocity_setpoint,
-            state: out.state,
-            texts,
-        })
+        self.last_fix = (position, velocity);
+        self.epoch.get_or_insert(time_ms);
+        let blob = std::mem::take(&mut self.blob);
+        let mut input = StepInput::new(self.mission_time(time_ms), position, velocity);
+        input.blob = &blob;
+        let reply = self.run(&input);
+        self.blob = blob;
+        Ok(reply)
+    }
+
+    fn silent(&mut self, _step: u64, time_ms: u32) -> Result<Reply, FilError> {
+        let blob = std::mem::take(&mut self.blob);
+        let (position, velocity) = self.last_fix;
+        let mut input = StepInput::new(self.mission_time(time_ms), position, velocity);
+        input.fresh = false;
+        input.blob = &blob;
+        let reply = self.run(&input);
+        self.blob = blob;
+        Ok(reply)
     }
 }
 
@@ -252,7 +290,19 @@ impl<S: Read + Write> Controller for Firmware<S> {
             .write_all(&out)
             .and_then(|()| self.stream.flush())
             .map_err(|source| FilError::Io { step, source })?;
+        let reply = self.receive(step, time_ms)?;
+        self.round_trips.push(sent.elapsed());
+        Ok(reply)
+    }
 
+    fn silent(&mut self, step: u64, time_ms: u32) -> Result<Reply, FilError> {
+        self.receive(step, time_ms)
+    }
+}
+
+impl<S: Read + Write> Firmware<S> {
+    /// Reads until the setpoint for `time_ms`, collecting the status lines before it.
+    fn receive(&mut self, step: u64, time_ms: u32) -> Result<Reply, FilError> {
         let mut texts = Vec::new();
         let mut chunk = [0u8; 256];
         loop {
@@ -271,7 +321,6 @@ impl<S: Read + Write> Controller for Firmware<S> {
                         texts.push(text);
                     }
                     Message::SetPositionTargetLocalNed(sp) => {
-                        self.round_trips.push(sent.elapsed());
                         if sp.time_boot_ms != time_ms {
                             return Err(FilError::OutOfStep {
                                 step,
@@ -311,6 +360,19 @@ impl<S: Read + Write> Controller for Firmware<S> {
     }
 }
 
+/// The autopilot's side of the link in a flight in the loop.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AutopilotLink {
+    /// The autopilot's `time_boot_ms` at the first control step: it booted this long before
+    /// the mission starts (the companion's mission clock must not count from the boot).
+    pub boot_ms: u32,
+    /// Mission time (s) from which the link is cut for good, at the first step at or after it:
+    /// the autopilot sends no more positions and holds the last setpoint, while the companion
+    /// steps by itself, first [`mavlink::POSITION_TIMEOUT_MS`] after the last position
+    /// (rounded down to whole control periods), then every period ([`Controller::silent`]).
+    pub cut_at: Option<f64>,
+}
+
 /// One flown track and what happened on it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Flight {
@@ -328,6 +390,8 @@ pub struct Flight {
     pub texts: Vec<(u64, String)>,
     /// Wall time of the whole flight.
     pub wall: Duration,
+    /// Steps the controller ran without a position (after a cut link).
+    pub silent_steps: u64,
 }
 
 impl Flight {
@@ -346,12 +410,15 @@ impl Flight {
 /// until the controller reports `Done` or `Rejected`, or `extra_time` after the planned end.
 /// `wall_limit` bounds the wall time (a firmware that stops answering cannot hang the host
 /// longer than the stream's own read timeout plus this).
+///
+/// `link` says when the autopilot booted and whether its link is cut (see [`AutopilotLink`]).
 pub fn fly(
     mission: &Mission,
     world: &World,
     config: &SimConfig,
     controller: &mut dyn Controller,
     wall_limit: Duration,
+    link: &AutopilotLink,
 ) -> Result<Flight, FilError> {
     let p = &mission.profile;
     let dt = f64::from(p.period);
@@ -398,9 +465,17 @@ pub fn fly(
         min_clearance: world.cap(),
         texts: Vec::new(),
         wall: Duration::ZERO,
+        silent_steps: 0,
     };
     let mut airborne = false;
     let mut ground_velocity = [0.0; 3];
+    // First step without a position, and the first the companion then runs by itself.
+    let cut = link.cut_at.map(|t| ((t / dt).ceil().max(1.0)) as u64);
+    let first_silent = cut.map(|c| {
+        let periods = (mavlink::POSITION_TIMEOUT_MS / period_ms).max(1);
+        c - 1 + u64::from(periods)
+    });
+    let mut held: Option<Reply> = None;
     for k in 0..steps_max {
         if began.elapsed() > wall_limit {
             return Err(FilError::Timeout(wall_limit));
@@ -410,8 +485,28 @@ pub fn fly(
         let pos = truth.position;
         let estimate = [pos[0] + e[0], pos[1] + e[1], pos[2] + e[2]];
         let velocity = if airborne { ground_velocity } else { [0.0; 3] };
-        let time_ms = u32::try_from(k * u64::from(period_ms)).unwrap_or(u32::MAX);
-        let reply = controller.step(k, time_ms, to_f32(estimate), to_f32(velocity))?;
+        let time_ms = u32::try_from(k * u64::from(period_ms))
+            .unwrap_or(u32::MAX)
+            .wrapping_add(link.boot_ms);
+        let reply = match (cut, first_silent, held.take()) {
+            (Some(c), Some(f), last) if k >= c => {
+                if k >= f {
+                    flight.silent_steps += 1;
+                    controller.silent(k, time_ms)?
+                } else {
+                    // Nothing is exchanged: the autopilot holds the last setpoint.
+                    let mut r = last.unwrap_or(Reply {
+                        velocity_setpoint: Vec3::zeros(),
+                        state: flight.final_state,
+                        texts: Vec::new(),
+                    });
+                    r.texts.clear();
+                    r
+                }
+            }
+            _ => controller.step(k, time_ms, to_f32(estimate), to_f32(velocity))?,
+        };
+        held = Some(reply.clone());
         flight.steps = k + 1;
         flight.track.push(pos);
         flight.setpoints.push(reply.velocity_setpoint);
@@ -536,6 +631,7 @@ mod tests {
         let mut parser = Parser::new();
         let mut seq = 0u8;
         let mut buf = [0u8; 256];
+        let mut epoch = None;
         loop {
             let p = loop {
                 if let Some(Ok(rx)) = parser.poll() {
@@ -550,8 +646,9 @@ mod tests {
                 }
                 buf[..n].iter().for_each(|&b| parser.push(b));
             };
+            let first = *epoch.get_or_insert(p.time_boot_ms);
             let mut input = StepInput::new(
-                p.time_boot_ms as f32 / 1000.0,
+                p.time_boot_ms.wrapping_sub(first) as f32 / 1000.0,
                 ned_to_enu([p.x, p.y, p.z]),
                 ned_to_enu([p.vx, p.vy, p.vz]),
             );
@@ -599,6 +696,11 @@ mod tests {
             ..SimConfig::default()
         };
         let limit = Duration::from_secs(60);
+        // The autopilot booted ten minutes before the mission.
+        let link = AutopilotLink {
+            boot_ms: 600_000,
+            cut_at: None,
+        };
 
         let local = fly(
             &mission,
@@ -606,6 +708,7 @@ mod tests {
             &config,
             &mut InProcess::new(blob.clone()),
             limit,
+            &link,
         )
         .unwrap();
         assert!(
@@ -630,7 +733,7 @@ mod tests {
             .set_read_timeout(Some(Duration::from_secs(5)))
             .unwrap();
         let mut fw = Firmware::new(stream);
-        let remote = fly(&mission, &world, &config, &mut fw, limit).unwrap();
+        let remote = fly(&mission, &world, &config, &mut fw, limit, &link).unwrap();
         drop(fw);
         server.join().unwrap();
 
@@ -656,6 +759,7 @@ mod tests {
             &config,
             &mut InProcess::new(blob.clone()),
             Duration::from_secs(60),
+            &AutopilotLink::default(),
         )
         .unwrap();
         let fleet =
@@ -683,9 +787,96 @@ mod tests {
             &SimConfig::default(),
             &mut InProcess::new(blob),
             Duration::from_secs(5),
+            &AutopilotLink::default(),
         )
         .unwrap();
         assert_eq!(f.final_state, FlightState::Rejected);
         assert_eq!(f.steps, 1);
+    }
+
+    #[test]
+    fn a_cut_link_makes_the_companion_step_alone_until_the_lost_link_failsafe() {
+        let (mission, world) = demo();
+        let blob = encode_blob(&mission).unwrap();
+        let config = SimConfig {
+            seed: 3,
+            ..SimConfig::default()
+        };
+        let cut_s = 20.0;
+        let f = fly(
+            &mission,
+            &world,
+            &config,
+            &mut InProcess::new(blob),
+            Duration::from_secs(60),
+            &AutopilotLink {
+                boot_ms: 0,
+                cut_at: Some(cut_s),
+            },
+        )
+        .unwrap();
+        let dt = f64::from(mission.profile.period);
+        let cut = (cut_s / dt).ceil() as u64;
+        let silent = u64::from(mavlink::POSITION_TIMEOUT_MS) / (dt * 1000.0).round() as u64;
+        // Between the cut and the first silent step the setpoint is held.
+        for k in cut..cut - 1 + silent {
+            assert_eq!(
+                f.setpoints[k as usize],
+                f.setpoints[(cut - 1) as usize],
+                "step {k}"
+            );
+        }
+        let lost = f
+            .texts
+            .iter()
+            .find(|(_, t)| t.contains("LinkLost"))
+            .map(|(k, _)| *k)
+            .expect("the core declares the link lost");
+        let timeout = f64::from(mission.failsafe.lost_link_timeout);
+        let lost_after = (lost - (cut - 1)) as f64 * dt;
+        assert!(
+            lost_after > timeout && lost_after <= timeout + 2.0 * dt,
+            "link lost {lost_after} s after the last position"
+        );
+        // The demo mission carries no roadmap, so the core's return fails and it holds.
+        assert!(
+            f.texts
+                .iter()
+                .any(|(k, t)| *k == lost && t.contains("ReturnFailed")),
+            "{:?}",
+            &f.texts
+        );
+        assert_eq!(f.final_state, FlightState::Hold, "{:?}", &f.texts);
+        assert!(!f.touched());
+    }
+
+    #[test]
+    fn the_mission_clock_starts_at_the_first_position_not_at_the_autopilots_boot() {
+        let (mission, world) = demo();
+        let blob = encode_blob(&mission).unwrap();
+        let config = SimConfig {
+            seed: 5,
+            ..SimConfig::default()
+        };
+        let fly_booted = |boot_ms| {
+            fly(
+                &mission,
+                &world,
+                &config,
+                &mut InProcess::new(blob.clone()),
+                Duration::from_secs(60),
+                &AutopilotLink {
+                    boot_ms,
+                    cut_at: None,
+                },
+            )
+            .unwrap()
+        };
+        let at_boot = fly_booted(0);
+        let hour_later = fly_booted(3_600_000);
+        assert!(at_boot.completed());
+        let d = compare(&at_boot, &hour_later);
+        assert!(d.within(0.0), "{d:?}");
+        assert_eq!(d.max_setpoint, 0.0);
     }
 }

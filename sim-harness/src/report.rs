@@ -69,7 +69,10 @@ pub fn metrics_table(m: &FleetMetrics, names: &[String], has_obstacles: bool) ->
             alarms.push(format!("fixes rejected ({})", v.alarms.fix_rejected_steps));
         }
         if v.alarms.launch_held_steps > 0 {
-            alarms.push(format!("launch held ({} steps)", v.alarms.launch_held_steps));
+            alarms.push(format!(
+                "launch held ({} steps)",
+                v.alarms.launch_held_steps
+            ));
         }
         if v.alarms.clock_refused_steps > 0 {
             alarms.push(format!("clock refused ({})", v.alarms.clock_refused_steps));

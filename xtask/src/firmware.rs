@@ -93,6 +93,8 @@ pub struct TestOptions {
     pub seed: u64,
     /// Wall-time limit of the whole QEMU run.
     pub timeout: Duration,
+    /// When the autopilot's link is cut for good (the lost-link path).
+    pub cut_link: Option<LinkCut>,
 }
 
 impl TestOptions {
@@ -104,6 +106,7 @@ impl TestOptions {
             vehicles: 4,
             seed: 1,
             timeout: Duration::from_secs(300),
+            cut_link: None,
         };
         let mut it = args.iter();
         while let Some(a) = it.next() {
@@ -130,12 +133,49 @@ impl TestOptions {
                         .context("--timeout: not a number of seconds")?;
                     o.timeout = Duration::from_secs(s);
                 }
+                "--cut-link" => {
+                    let t: f64 = value("--cut-link")?
+                        .parse()
+                        .context("--cut-link: not a number of seconds")?;
+                    if !(t.is_finite() && t > 0.0) {
+                        bail!("--cut-link {t}: must be a positive number of seconds");
+                    }
+                    o.cut_link = Some(LinkCut::At(t));
+                }
+                "--cut-link-before-end" => {
+                    let t: f64 = value("--cut-link-before-end")?
+                        .parse()
+                        .context("--cut-link-before-end: not a number of seconds")?;
+                    if !(t.is_finite() && t > 0.0) {
+                        bail!("--cut-link-before-end {t}: must be a positive number of seconds");
+                    }
+                    o.cut_link = Some(LinkCut::BeforeEnd(t));
+                }
                 other => bail!(
-                    "firmware-test: unknown argument {other:?} (usage: firmware-test [--plan MAP [--vehicles N] | --blob FILE [--world PLAN_GEOJSON]] [--seed N] [--timeout SECS])"
+                    "firmware-test: unknown argument {other:?} (usage: firmware-test [--plan MAP [--vehicles N] | --blob FILE [--world PLAN_GEOJSON]] [--seed N] [--timeout SECS] [--cut-link SECS | --cut-link-before-end SECS])"
                 ),
             }
         }
         Ok(o)
+    }
+}
+
+/// When the link is cut.
+#[derive(Debug, Clone, Copy)]
+pub enum LinkCut {
+    /// At this mission time, s.
+    At(f64),
+    /// This long before the route's planned end, s.
+    BeforeEnd(f64),
+}
+
+impl LinkCut {
+    /// The mission time of the cut for a route planned to end at `end` s (at least 1 s in).
+    fn time(self, end: f64) -> f64 {
+        match self {
+            Self::At(t) => t,
+            Self::BeforeEnd(s) => (end - s).max(1.0),
+        }
     }
 }
 
@@ -183,8 +223,10 @@ impl Qemu {
         cmd.args(["-cpu", "cortex-m4", "-machine", "mps2-an386", "-nographic"])
             .args(["-monitor", "none"])
             .args(["-semihosting-config", "enable=on,target=native"])
-            // One virtual nanosecond per instruction: SysTick then counts instructions.
-            .args(["-icount", "shift=0,align=off,sleep=off"])
+            // One virtual nanosecond per instruction: SysTick then counts instructions. While
+            // the firmware sleeps (WFI, only when the autopilot is silent) virtual time runs at
+            // real speed, so its output is paced like a real link's.
+            .args(["-icount", "shift=0,align=off,sleep=on"])
             .arg("-serial")
             .arg(format!("tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on"))
             .arg("-kernel")
@@ -330,10 +372,17 @@ fn percentile(sorted: &[Duration], q: f64) -> Duration {
     sorted[i.min(sorted.len() - 1)]
 }
 
+/// The flight controller's uptime when the mission starts, ms: it has been on for a while, so
+/// the firmware must count mission time from the first position, not from the boot.
+const FC_BOOTED_MS: u32 = 7 * 60 * 1000 + 321;
+
 /// Map whose plan the CI flies in the loop (81 buildings; vehicle 1 of 4 flies ≈ 210 s).
 pub const CI_MAP: &str = "data/maps/leeds-campus.geojson";
 
-/// The CI's firmware-in-the-loop run: vehicle 1 of `sortie plan` over [`CI_MAP`], 4 vehicles.
+/// The CI's firmware-in-the-loop run: vehicle 1 of `sortie plan` over [`CI_MAP`], 4 vehicles,
+/// with the autopilot's link cut for good [`CI_CUT_BEFORE_END_S`] before the route's end: the
+/// firmware must time out, step alone, declare the link lost and return to base, exactly as the
+/// pure-host simulation does. (Late, because every silent step costs a real control period.)
 pub fn ci_flight() -> Result<()> {
     let map = workspace_root().join(CI_MAP);
     test(&[
@@ -343,8 +392,13 @@ pub fn ci_flight() -> Result<()> {
         "4".into(),
         "--seed".into(),
         "1".into(),
+        "--cut-link-before-end".into(),
+        CI_CUT_BEFORE_END_S.to_string(),
     ])
 }
+
+/// How long before the route's end the CI flight's link is cut, s.
+pub const CI_CUT_BEFORE_END_S: f64 = 6.0;
 
 /// `cargo xtask firmware-test`.
 pub fn test(args: &[String]) -> Result<()> {
@@ -365,7 +419,13 @@ pub fn test(args: &[String]) -> Result<()> {
     stream.set_nodelay(true)?;
     stream.set_read_timeout(Some(Duration::from_secs(20)))?;
     let mut fw = Firmware::new(stream);
-    let flown = fil::fly(&m, &world, &config, &mut fw, o.timeout);
+    let planned_end = m.route.last().map_or(0.0, |w| f64::from(w.t));
+    let cut_at = o.cut_link.map(|c| c.time(planned_end));
+    let link = fil::AutopilotLink {
+        boot_ms: FC_BOOTED_MS,
+        cut_at,
+    };
+    let flown = fil::fly(&m, &world, &config, &mut fw, o.timeout, &link);
     let round_trips = std::mem::take(&mut fw.round_trips);
     drop(fw);
     let (status, defmt_bytes, stderr) = qemu.finish(Duration::from_secs(10));
@@ -383,6 +443,7 @@ pub fn test(args: &[String]) -> Result<()> {
         &config,
         &mut InProcess::new(blob.clone()),
         Duration::from_secs(120),
+        &link,
     )?;
     let diff = fil::compare(&flown, &local);
     let stack = report.number("stack", "hwm");
@@ -458,11 +519,52 @@ pub fn test(args: &[String]) -> Result<()> {
             local.texts.len()
         ));
     }
+    if let Some(cut) = cut_at {
+        check_cut_link(cut, &flown, &report, &mut failures);
+    }
     if !failures.is_empty() {
         bail!("firmware-test failed:\n  {}", failures.join("\n  "));
     }
     eprintln!("firmware-test: PASS");
     Ok(())
+}
+
+/// What a link cut at `cut` s must show: the firmware stepped alone exactly as often as the
+/// host expected, the core declared the link lost, and then acted on it (return or hold).
+fn check_cut_link(cut: f64, flown: &Flight, report: &Report, failures: &mut Vec<String>) {
+    let fw_silent = report.number("end", "silent_steps");
+    eprintln!(
+        "  link cut at {cut:.2} s: {} steps without a position (firmware counted {})",
+        flown.silent_steps,
+        fw_silent.map_or_else(|| "?".into(), |n| n.to_string())
+    );
+    if flown.silent_steps == 0 {
+        failures.push(format!(
+            "link cut at {cut} s but the flight ended before the firmware's position timeout"
+        ));
+    }
+    if fw_silent != Some(flown.silent_steps) {
+        failures.push(format!(
+            "the firmware ran {fw_silent:?} steps without a position, the host expected {}",
+            flown.silent_steps
+        ));
+    }
+    let lost = flown
+        .texts
+        .iter()
+        .position(|(_, t)| t.contains("link lost"));
+    match lost {
+        None => failures.push("the link was cut but the core never declared it lost".into()),
+        Some(i) => {
+            let acted = flown.texts[i..]
+                .iter()
+                .any(|(_, t)| t.contains(">Return") || t.contains(">Hold"));
+            if !acted {
+                failures
+                    .push("the core declared the link lost but neither returned nor held".into());
+            }
+        }
+    }
 }
 
 fn print_verdict(

@@ -40,6 +40,11 @@ pub use messages::{
 };
 pub use parser::{FrameError, Parser, ParserStats, Received};
 
+/// Longest wait of the companion for the autopilot's next `LOCAL_POSITION_NED` before it runs a
+/// control step without one, ms. While the autopilot stays silent the steps then run every
+/// control period on the companion's own clock, so the core's lost-link failsafe can fire.
+pub const POSITION_TIMEOUT_MS: u32 = 500;
+
 /// Start-of-frame marker of a MAVLink 2 frame.
 pub const STX_V2: u8 = 0xFD;
 /// Bytes before the payload: STX, len, incompat, compat, seq, sysid, compid, msgid (3).
