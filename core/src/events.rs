@@ -66,6 +66,18 @@ pub enum EventKind {
         /// The jump, s.
         jump: f32,
     },
+    /// A breach hold ends: the vehicle has been back inside its corridor for
+    /// `BREACH_RESUME_S` and resumes the route where the hold circle next faces along the leg.
+    BreachResume {
+        /// How long the hold lasted, s.
+        held: f32,
+    },
+    /// A breach hold gives up: still outside the corridor after `BREACH_HOLD_LIMIT_S`, or the
+    /// breach recurred `BREACH_MAX_RESUMES` times; the vehicle returns to base.
+    BreachLimit {
+        /// Breaches so far in this flight.
+        breaches: u8,
+    },
     /// A return-to-base route was planned on the roadmap.
     ReturnPlanned {
         /// Roadmap nodes on the path.

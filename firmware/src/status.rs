@@ -102,6 +102,15 @@ pub fn event_line(e: &Event) -> (u8, StatusLine) {
             l.f32(jump, 2);
             severity::WARNING
         }
+        EventKind::BreachResume { held } => {
+            l.str("breach resume held=");
+            l.f32(held, 1);
+            severity::NOTICE
+        }
+        EventKind::BreachLimit { breaches } => {
+            l.str("breach limit n=").u64(u64::from(breaches));
+            severity::WARNING
+        }
         EventKind::ReturnPlanned { nodes, length } => {
             l.str("return nodes=").u64(u64::from(nodes)).str(" len=");
             l.f32(length, 0);

@@ -235,6 +235,16 @@ pub fn describe(e: &Event) -> (&'static str, String, Option<u8>) {
             format!("mission clock jumped {jump:.3} s"),
             None,
         ),
+        EventKind::BreachResume { held } => (
+            "breach_resume",
+            format!("back inside the corridor after a {held:.1} s hold: resuming"),
+            None,
+        ),
+        EventKind::BreachLimit { breaches } => (
+            "breach_limit",
+            format!("breach {breaches}: hold limit reached, returning to base"),
+            None,
+        ),
         EventKind::ReturnPlanned { nodes, length } => (
             "return_planned",
             format!("{nodes} roadmap nodes, {length:.1} m"),

@@ -128,7 +128,10 @@ type Line = (u8, [f64; 3], [f64; 3], f64, f64);
 
 #[derive(Default)]
 struct Script {
-    kick: Option<(f64, [f64; 3])>,
+    /// Sideways displacements of the true vehicle, each once, at the first step at or after
+    /// its time where `kick_where` (if any) holds for the true position while following.
+    kicks: Vec<(f64, [f64; 3])>,
+    kick_where: Option<fn([f64; 3]) -> bool>,
     silent: Option<(f64, f64)>,
     commands: Vec<(f64, Command)>,
     neighbour: Option<Line>,
@@ -168,14 +171,16 @@ fn fly(m: &Mission, cont: &[Contingency], script: &Script, seed: u64, t_max: f64
         min_separation: f64::INFINITY,
         last: p0,
     };
-    let mut kicked = false;
+    let mut kicked = 0;
     for k in 0..(t_max / dt) as usize {
         let t = k as f64 * dt;
-        if let Some((tk, d)) = script.kick
-            && !kicked
+        if let Some(&(tk, d)) = script.kicks.get(kicked)
             && t >= tk
+            && script
+                .kick_where
+                .is_none_or(|f| out.states.last() == Some(&Follow) && f(veh.position))
         {
-            kicked = true;
+            kicked += 1;
             for (x, dx) in veh.position.iter_mut().zip(d) {
                 *x += dx;
             }
@@ -285,7 +290,7 @@ const SEEDS: [u64; 6] = [2017, 1, 2, 3, 9, 20];
 
 fn kick() -> Script {
     Script {
-        kick: Some((12.0, [-7.0, 0.0, 0.0])),
+        kicks: vec![(12.0, [-7.0, 0.0, 0.0])],
         ..Default::default()
     }
 }
@@ -356,6 +361,88 @@ fn breach_holds_then_resumes() {
             o.states,
             [PreFlight, Follow, Hold, Follow, Done],
             "seed {seed}"
+        );
+        assert!(
+            o.min_clearance > 0.0,
+            "touched an obstacle: {}",
+            o.min_clearance
+        );
+    }
+}
+
+#[test]
+fn breach_hold_resumes_by_itself_once_back_inside_the_corridor() {
+    for seed in SEEDS {
+        let o = fly(
+            &mission(FailsafeAction::HoldOnCentreline),
+            &[],
+            &kick(),
+            seed,
+            80.0,
+        );
+        assert_eq!(
+            o.states,
+            [PreFlight, Follow, Hold, Follow, Done],
+            "seed {seed}: {:?}",
+            o.events
+        );
+        let held = o.events.iter().find_map(|e| match e {
+            EventKind::BreachResume { held } => Some(*held),
+            _ => None,
+        });
+        assert!(
+            held.is_some_and(|h| h >= sortie_core::autopilot::BREACH_RESUME_S),
+            "seed {seed}: {held:?}"
+        );
+        assert!(
+            o.min_clearance > 0.0,
+            "touched an obstacle: {}",
+            o.min_clearance
+        );
+    }
+}
+
+/// `m` with its circuit flown `n` times (each lap re-timed after the one before).
+fn laps(mut m: Mission, n: usize) -> Mission {
+    let lap: Vec<Waypoint> = m.route.iter().copied().collect();
+    let period = lap[lap.len() - 1].t - lap[0].t;
+    for k in 1..n {
+        for w in &lap[1..] {
+            let mut w = *w;
+            w.t += k as f32 * period;
+            m.route.push(w).unwrap();
+        }
+    }
+    m
+}
+
+#[test]
+fn a_breach_that_keeps_recurring_returns_the_vehicle_to_base() {
+    let max = usize::from(sortie_core::autopilot::BREACH_MAX_RESUMES);
+    for seed in SEEDS {
+        let m = laps(mission(FailsafeAction::HoldOnCentreline), 5);
+        let s = Script {
+            // Each kick 9 m west, mid-way along the western leg (away from every building).
+            kicks: (0..=max)
+                .map(|i| (12.0 + 28.0 * i as f64, [-9.0, 0.0, 0.0]))
+                .collect(),
+            kick_where: Some(|p| p[0].abs() < 3.0 && (15.0..35.0).contains(&p[1])),
+            ..Default::default()
+        };
+        let o = fly(&m, &[], &s, seed, 250.0);
+        let mut expected = vec![PreFlight, Follow];
+        for _ in 0..max {
+            expected.extend([Hold, Follow]);
+        }
+        expected.extend([Return, Done]);
+        assert_eq!(o.states, expected, "seed {seed}: {:?}", o.events);
+        assert!(
+            has(&o, |e| matches!(
+                e,
+                EventKind::BreachLimit { breaches } if usize::from(*breaches) == max + 1
+            )),
+            "seed {seed}: {:?}",
+            o.events
         );
         assert!(
             o.min_clearance > 0.0,

@@ -97,6 +97,7 @@ impl Autopilot {
         }
         shift(&mut self.clear_since);
         shift(&mut self.breach_since);
+        shift(&mut self.inside_since);
         shift(&mut self.started_at);
         shift(&mut self.gate.last_accept);
         shift(&mut self.gate.steady_since);

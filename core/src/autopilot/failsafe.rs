@@ -1,6 +1,6 @@
 //! Commands and failsafes: hold/resume, contingency switch, return to base, conflict logic.
 
-use super::io::{Alarms, Command};
+use super::io::{Alarms, Command, MarginLevel};
 use super::{Autopilot, FallbackCause, FlightState, StepInput};
 use crate::events::EventKind;
 use crate::geometry::{Vec2, Vec3, ZERO2, clampf};
@@ -137,6 +137,41 @@ impl Autopilot {
         true
     }
 
+    /// A hold the breach failsafe chose ends by itself: once the vehicle has been back inside
+    /// its corridor (margin below `Warning`) for [`super::BREACH_RESUME_S`] it resumes as on a
+    /// `Resume` command; still outside after [`super::BREACH_HOLD_LIMIT_S`] it returns to base.
+    pub(super) fn end_breach_hold(&mut self, t: f32, pos: &Vec3, level: MarginLevel) {
+        let (FlightState::Hold, Some((_, since))) = (self.state, self.hold) else {
+            self.breach_hold = false;
+            self.inside_since = None;
+            return;
+        };
+        if self.resume_pending {
+            return;
+        }
+        if level < MarginLevel::Warning {
+            let inside = *self.inside_since.get_or_insert(t);
+            if t - inside >= super::BREACH_RESUME_S - 1e-4 {
+                self.events
+                    .push(t, EventKind::BreachResume { held: t - since });
+                self.resume_pending = true;
+                self.inside_since = None;
+            }
+        } else {
+            self.inside_since = None;
+        }
+        if !self.resume_pending && t - since >= super::BREACH_HOLD_LIMIT_S {
+            self.events.push(
+                t,
+                EventKind::BreachLimit {
+                    breaches: self.breaches,
+                },
+            );
+            self.breach_hold = false;
+            self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+        }
+    }
+
     /// Leaves a hold after a `Resume` command: at once for a hover-capable vehicle; for a
     /// fixed-wing when its hold circle next passes the entry angle, where it flies along the leg
     /// (resuming mid-circle would point it the wrong way). The route is re-timed by the length
@@ -163,6 +198,7 @@ impl Autopilot {
             self.time_offset += t - since;
             self.hold = None;
             self.breach_handled = false;
+            self.breach_hold = false;
             self.set_state(t, FlightState::Follow);
         }
     }

@@ -12,7 +12,14 @@ use crate::margin::MarginMonitor;
 /// spike of the position estimate (the simulated GPS error is correlated over ~0.3 s), short
 /// next to the time a real drift takes to cross the corridor's `σ` allowance.
 pub const BREACH_PERSIST_S: f32 = 0.5;
-use crate::mission::{self, DecodeError, LaunchDirection, Mission};
+/// How long a vehicle holding after a breach must be back inside its corridor (margin below
+/// `Warning`) before it resumes the route by itself, s.
+pub const BREACH_RESUME_S: f32 = 3.0;
+/// Longest hold after a breach before the vehicle gives up and returns to base, s.
+pub const BREACH_HOLD_LIMIT_S: f32 = 60.0;
+/// Breaches resumed from in one flight; the next one returns the vehicle to base.
+pub const BREACH_MAX_RESUMES: u8 = 3;
+use crate::mission::{self, DecodeError, FailsafeAction, LaunchDirection, Mission};
 use crate::reference::{Phase, RefPoint, Reference};
 use crate::replan;
 use crate::route::RoutePlanner;
@@ -92,6 +99,12 @@ pub struct Autopilot {
     /// Mission time since which the margin has been at `Breach` (`None` below it): the breach
     /// failsafe acts once it has lasted [`BREACH_PERSIST_S`].
     breach_since: Option<f32>,
+    /// Whether the current hold is the breach failsafe's (it ends by itself), not a command's.
+    breach_hold: bool,
+    /// Mission time since which a breach hold has been back inside the corridor.
+    inside_since: Option<f32>,
+    /// Breaches that ended in a hold this flight.
+    breaches: u8,
     /// Whether the reference altitude is overridden by the fallback layer.
     layer_override: bool,
     link_lost: bool,
@@ -150,6 +163,9 @@ impl Autopilot {
             z_cmd: 0.0,
             breach_handled: false,
             breach_since: None,
+            breach_hold: false,
+            inside_since: None,
+            breaches: 0,
             layer_override: false,
             link_lost: false,
             gate: FixGate::new(),
@@ -209,6 +225,9 @@ impl Autopilot {
         self.z_cmd = f32::NAN;
         self.breach_handled = false;
         self.breach_since = None;
+        self.breach_hold = false;
+        self.inside_since = None;
+        self.breaches = 0;
         self.layer_override = false;
         self.link_lost = false;
         self.started_at = None;
@@ -378,8 +397,24 @@ impl Autopilot {
             .is_some_and(|t0| t - t0 >= BREACH_PERSIST_S - 1e-4);
         if persisted && !self.breach_handled && self.is_flying_route() {
             self.breach_handled = true;
-            let action = self.mission.failsafe.on_breach;
+            self.breaches = self.breaches.saturating_add(1);
+            let action = if self.breaches > BREACH_MAX_RESUMES {
+                self.events.push(
+                    t,
+                    EventKind::BreachLimit {
+                        breaches: self.breaches,
+                    },
+                );
+                FailsafeAction::ReturnToBase
+            } else {
+                self.mission.failsafe.on_breach
+            };
             self.failsafe(action, t, &pos, FallbackCause::Breach);
+            self.breach_hold = self.state == FlightState::Hold;
+            self.inside_since = None;
+            r = self.reference_point(t);
+        } else if self.breach_hold {
+            self.end_breach_hold(t, &pos, reading.level);
             r = self.reference_point(t);
         }
 
