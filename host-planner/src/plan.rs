@@ -20,7 +20,7 @@ mod wind_tests;
 pub use error::PlanError;
 pub use inputs::{InputError, Inputs};
 pub use pipeline::{Plan, compute, plan};
-pub use request::{Division, Objective, PlanInputs, ProfileSpec, UnknownName};
+pub use request::{Division, Objective, PlanInputs, ProfileSpec, UnknownName, WIND_CHECK_RUNS};
 pub use stages::{NoProgress, Progress, Stage};
 
 use serde::{Deserialize, Serialize};

@@ -303,3 +303,58 @@ fn cli_plans_in_the_wind_and_simulate_flies_it_by_default() {
         text(&o)
     );
 }
+
+/// A plan is issued for a wind only if the fleet holds its corridors in it: either the plan is
+/// refused naming the wind and what went wrong, or it records the flights it passed and a
+/// fresh campaign (other seeds, with the paper's gust) in that wind is safe and complete too.
+#[test]
+fn a_fixed_wing_plan_in_wind_is_flown_safely_or_refused() {
+    for (wind, tag) in [
+        (WEST_4, "wind-fw-west4"),
+        (
+            Wind {
+                speed: 6.0,
+                from_deg: 225.0,
+            },
+            "wind-fw-sw6",
+        ),
+    ] {
+        let mut i = leeds_inputs(4, Some(wind), tag);
+        i.profile = "fixed-wing".into();
+        i.seed = 1;
+        match plan::plan(&i) {
+            Err(e @ PlanError::WindNotHeld { .. }) => {
+                let m = e.chain();
+                let arg = format!("--wind {},{}", wind.speed, wind.from_deg);
+                assert!(
+                    m.contains(&arg) && m.contains("cannot hold its corridors"),
+                    "{m}"
+                );
+                if let PlanError::WindNotHeld {
+                    runs,
+                    collided,
+                    lost,
+                    incomplete,
+                    ..
+                } = e
+                {
+                    assert_eq!(runs, plan::WIND_CHECK_RUNS);
+                    assert!(collided + lost + incomplete > 0, "refused without a failure");
+                }
+            }
+            Err(e) => panic!("{wind}: unexpected error {}", e.chain()),
+            Ok(p) => {
+                let check = p.report.wind_check.as_ref().expect("the wind check is recorded");
+                assert_eq!(check.wind, wind);
+                assert_eq!(check.runs, plan::WIND_CHECK_RUNS);
+                let world = fly::world(&p.obstacles_enu).unwrap();
+                let v = fly::fly(p.blobs.clone(), &world, fly_options(&p, &wind, 8)).unwrap();
+                assert_eq!(
+                    (v.collision_runs, v.separation_loss_runs, v.incomplete_runs),
+                    (0, 0, 0),
+                    "{wind}: an issued plan failed in its wind"
+                );
+            }
+        }
+    }
+}

@@ -69,6 +69,11 @@ pub struct Args {
     /// `[roadmap] max_extent_km`, 20).
     #[arg(long, value_name = "KM", value_parser = parse_extent_km)]
     pub max_extent_km: Option<f64>,
+    /// In a non-calm `--wind`, the plan is flown this many times (seeded, GPS CEP 2 m) before it
+    /// is issued, and refused unless every flight is collision-free, separated and complete
+    /// (0: issue it unchecked).
+    #[arg(long, value_name = "N", default_value_t = sortie_planner::plan::WIND_CHECK_RUNS)]
+    pub wind_check_runs: u64,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -162,6 +167,7 @@ fn plan_into(args: &Args, out_dir: &output::OutputDir) -> anyhow::Result<()> {
         seed: args.seed,
         allow_conflicts: args.allow_conflicts,
         max_extent_km: args.max_extent_km,
+        wind_check_runs: args.wind_check_runs,
     };
     eprintln!("[sortie plan] reading {}", args.map.display());
     let inputs = Inputs::load(&request)?;

@@ -36,6 +36,36 @@ pub enum PlanError {
     /// A blob.
     #[error("blobs")]
     Blobs(#[from] BlobError),
+    /// The wind check could not be flown.
+    #[error("wind check: {0}")]
+    WindCheck(String),
+    /// The fleet does not hold its corridors in the plan's wind (flown before issuing).
+    #[error(
+        "--wind {speed},{from_deg}: the fleet cannot hold its corridors in this wind: of {runs} \
+         seeded flights, {collided} came closer than the map error to a building (closest \
+         {min_clearance_m:.1} m), {lost} lost separation and {incomplete} did not finish \
+         (largest cross-track {max_cross_track_m:.1} m); no blob written (plan for a lower \
+         wind or a vehicle with more airspeed, or pass --wind-check-runs 0 to issue it \
+         unchecked)"
+    )]
+    WindNotHeld {
+        /// Wind speed, m/s.
+        speed: f64,
+        /// Direction it blows from, degrees.
+        from_deg: f64,
+        /// Flights flown.
+        runs: u64,
+        /// Flights with a collision.
+        collided: usize,
+        /// Flights with a loss of separation.
+        lost: usize,
+        /// Flights not completed.
+        incomplete: usize,
+        /// Smallest clearance to a mapped obstacle, m.
+        min_clearance_m: f64,
+        /// Largest cross-track error, m.
+        max_cross_track_m: f64,
+    },
     /// Conflicts that could not be resolved (and `--allow-conflicts` was not given).
     #[error(
         "{count} conflict(s) could not be resolved by reversal, altitude layers or launch slots \

@@ -7,7 +7,7 @@ use std::time::Instant;
 use super::error::PlanError;
 use super::fleet::{ContingencyPlan, FleetPlan};
 use super::inputs::Inputs;
-use super::report::{self, BudgetReport, ContingencyReport, Report, Timings, r3};
+use super::report::{self, BudgetReport, ContingencyReport, Report, Timings, WindCheck, r3};
 use super::request::PlanInputs;
 use super::stages::{self, BlobSet, NoProgress, Progress, Scheduled, Setup, Stage, Stops};
 use crate::budget::ErrorBudget;
@@ -148,6 +148,7 @@ pub fn compute(inputs: &Inputs, progress: &dyn Progress) -> Result<Plan, PlanErr
     let t = Instant::now();
     let exports = stages::exports(&inputs.map, &build, fp, base, &rep);
     timings.push(Stage::Exports, t);
+    rep.wind_check = check_wind(inputs, &setup, &blobs, &exports.obstacles_enu)?;
     timings.total_ms = inputs.load_ms.iter().sum::<f64>() + t_all.elapsed().as_secs_f64() * 1e3;
 
     Ok(Plan {
@@ -163,6 +164,56 @@ pub fn compute(inputs: &Inputs, progress: &dyn Progress) -> Result<Plan, PlanErr
         onboard_separation_m: blobs.onboard_separation_m,
         node_positions: build.roadmap.nodes.iter().map(|n| n.pos).collect(),
     })
+}
+
+/// GPS error of the wind check's flights, m CEP (the simulator's default receiver).
+const WIND_CHECK_CEP_M: f64 = 2.0;
+
+/// Flies the fleet `inputs.request.wind_check_runs` times in the plan's own (non-calm) wind,
+/// with GPS error, over the true (unbuffered) buildings: the plan is issued only if every
+/// flight is collision-free, separated and complete.
+fn check_wind(
+    inputs: &Inputs,
+    setup: &Setup,
+    blobs: &BlobSet,
+    obstacles_enu: &[Vec<[f64; 2]>],
+) -> Result<Option<WindCheck>, PlanError> {
+    let runs = inputs.request.wind_check_runs;
+    if setup.wind.is_calm() || runs == 0 {
+        return Ok(None);
+    }
+    let world = super::fly::world(obstacles_enu).map_err(PlanError::WindCheck)?;
+    let options = super::fly::FlyOptions {
+        runs,
+        seed: inputs.request.seed,
+        gps_cep_m: WIND_CHECK_CEP_M,
+        gust_accel: 0.0,
+        steady_wind: super::fly::steady_wind(&setup.wind),
+        e_map_m: setup.budget.e_map_m,
+        separation_m: blobs.onboard_separation_m,
+    };
+    let v = super::fly::fly(blobs.blobs.clone(), &world, options).map_err(PlanError::WindCheck)?;
+    if v.collision_runs + v.separation_loss_runs + v.incomplete_runs > 0 {
+        return Err(PlanError::WindNotHeld {
+            speed: setup.wind.speed,
+            from_deg: setup.wind.from_deg,
+            runs,
+            collided: v.collision_runs,
+            lost: v.separation_loss_runs,
+            incomplete: v.incomplete_runs,
+            min_clearance_m: v.min_clearance_m,
+            max_cross_track_m: v.max_cross_track_m,
+        });
+    }
+    Ok(Some(WindCheck {
+        wind: setup.wind,
+        runs,
+        seed: inputs.request.seed,
+        gps_cep_m: WIND_CHECK_CEP_M,
+        min_clearance_m: v.min_clearance_m,
+        min_separation_m: v.min_separation_m,
+        max_cross_track_m: v.max_cross_track_m,
+    }))
 }
 
 /// An independent final check of the chosen schedules: conflicts left are refused (carrying
@@ -216,6 +267,7 @@ fn build_report(
         division: req.division,
         objective: req.objective,
         wind: setup.wind,
+        wind_check: None,
         budget: BudgetReport {
             e_map_m: r3(budget.e_map_m),
             e_pos_m: r3(budget.e_pos_m),

@@ -124,6 +124,26 @@ pub struct ContingencyReport {
     pub resolved: bool,
 }
 
+/// The flights of a plan in its own wind that passed before it was issued: the highest steady
+/// wind the plan was checked for.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WindCheck {
+    /// The steady wind flown (the plan's).
+    pub wind: Wind,
+    /// Seeded flights of the whole fleet, every one collision-free, separated and complete.
+    pub runs: u64,
+    /// Base seed of the flights.
+    pub seed: u64,
+    /// GPS CEP of the flights, m.
+    pub gps_cep_m: f64,
+    /// Smallest clearance to a mapped obstacle, m.
+    pub min_clearance_m: f64,
+    /// Smallest separation between two vehicles, m (`None`: a single vehicle).
+    pub min_separation_m: Option<f64>,
+    /// Largest cross-track error, m.
+    pub max_cross_track_m: f64,
+}
+
 /// The deterministic plan report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
@@ -150,6 +170,8 @@ pub struct Report {
     /// The known mean wind the travel times and schedules were computed in (speed 0: calm);
     /// `sortie simulate <DIR>` flies it as the steady wind unless told otherwise.
     pub wind: Wind,
+    /// The plan flown in its own wind before it was issued (`None`: calm, or unchecked).
+    pub wind_check: Option<WindCheck>,
     /// Error budget.
     pub budget: BudgetReport,
     /// Roadmap size.
@@ -299,6 +321,19 @@ pub fn summary(r: &Report, out_dir: &str) -> String {
             "  wind: {} (travel times and schedules in ground speeds from the wind triangle)",
             r.wind
         );
+        match &r.wind_check {
+            Some(c) => {
+                let _ = writeln!(
+                    s,
+                    "  wind check: {} seeded flights in {} (GPS CEP {:.0} m): all complete, \
+                     closest {:.1} m to a building, largest cross-track {:.1} m",
+                    c.runs, c.wind, c.gps_cep_m, c.min_clearance_m, c.max_cross_track_m
+                );
+            }
+            None => {
+                let _ = writeln!(s, "  wind check: none (--wind-check-runs 0)");
+            }
+        }
     }
     let _ = writeln!(
         s,

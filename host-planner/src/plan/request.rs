@@ -176,7 +176,14 @@ pub struct PlanInputs {
     /// Largest width or height of the mission area, km (`--max-extent-km`); `None`: the
     /// configuration's `[roadmap] max_extent_km`.
     pub max_extent_km: Option<f64>,
+    /// Seeded flights of the whole fleet in the plan's wind (with GPS error) that must all be
+    /// collision-free, separated and complete before a plan for a non-calm wind is issued
+    /// (`--wind-check-runs`; 0: issue it unchecked).
+    pub wind_check_runs: u64,
 }
+
+/// Default of [`PlanInputs::wind_check_runs`].
+pub const WIND_CHECK_RUNS: u64 = 8;
 
 impl PlanInputs {
     /// Defaults for a map and fleet size.
@@ -195,6 +202,7 @@ impl PlanInputs {
             seed: 0,
             allow_conflicts: false,
             max_extent_km: None,
+            wind_check_runs: WIND_CHECK_RUNS,
         }
     }
 }
