@@ -339,12 +339,19 @@ fn a_fixed_wing_plan_in_wind_is_flown_safely_or_refused() {
                 } = e
                 {
                     assert_eq!(runs, plan::WIND_CHECK_RUNS);
-                    assert!(collided + lost + incomplete > 0, "refused without a failure");
+                    assert!(
+                        collided + lost + incomplete > 0,
+                        "refused without a failure"
+                    );
                 }
             }
             Err(e) => panic!("{wind}: unexpected error {}", e.chain()),
             Ok(p) => {
-                let check = p.report.wind_check.as_ref().expect("the wind check is recorded");
+                let check = p
+                    .report
+                    .wind_check
+                    .as_ref()
+                    .expect("the wind check is recorded");
                 assert_eq!(check.wind, wind);
                 assert_eq!(check.runs, plan::WIND_CHECK_RUNS);
                 let world = fly::world(&p.obstacles_enu).unwrap();
