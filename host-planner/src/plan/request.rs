@@ -183,7 +183,7 @@ pub struct PlanInputs {
 }
 
 /// Default of [`PlanInputs::wind_check_runs`].
-pub const WIND_CHECK_RUNS: u64 = 8;
+pub const WIND_CHECK_RUNS: u64 = 20;
 
 impl PlanInputs {
     /// Defaults for a map and fleet size.
