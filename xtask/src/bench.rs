@@ -75,6 +75,12 @@ const BENCHES: &[Bench] = &[
         target: "regions",
         about: "URD, KVRD, KVRD + NEA and min-max tours on the Karhula roadmap for 2, 4, 8 vehicles",
     },
+    Bench {
+        name: "wind",
+        package: "sortie-planner",
+        target: "wind",
+        about: "plans in steady wind × 8 directions × 3 maps, both profiles: refused, or flown 20 times",
+    },
 ];
 
 /// Prefix of the environment variables the benches read.
