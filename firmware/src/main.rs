@@ -28,6 +28,7 @@ use sortie_core::autopilot::{Autopilot, FlightState, StepInput};
 use sortie_core::mavlink::ned::{enu_to_ned, ned_to_enu};
 use sortie_core::mavlink::{
     Heartbeat, Message, POSITION_TIMEOUT_MS, SetPositionTargetLocalNed, StatusText, severity,
+    timeout_periods,
 };
 
 use crate::cycles::{MonoClock, StepTimer};
@@ -112,10 +113,7 @@ fn fly(
     let mut silent = false;
     let mut last_fix = (Vec3::zeros(), Vec3::zeros());
     let period_ticks = u64::from(period_ms) * cycles::TICKS_PER_MS;
-    let timeout_periods = POSITION_TIMEOUT_MS
-        .checked_div(period_ms)
-        .unwrap_or(1)
-        .max(1);
+    let first_silent_periods = timeout_periods(period_ms);
     loop {
         let due = deadline;
         let received = link.wait_position(|| match (&mut clock, epoch) {
@@ -147,7 +145,7 @@ fn fly(
                 (true, p.time_boot_ms.wrapping_sub(first))
             }
             None => {
-                let periods = if silent { 1 } else { timeout_periods };
+                let periods = if silent { 1 } else { first_silent_periods };
                 deadline = due.saturating_add(period_ticks);
                 flight.silent_steps = flight.silent_steps.saturating_add(1);
                 (

@@ -145,8 +145,13 @@ impl InProcess {
         time_ms.wrapping_sub(self.epoch.unwrap_or(time_ms)) as f32 / 1000.0
     }
 
-    fn run(&mut self, input: &StepInput<'_>) -> Reply {
-        let out = self.autopilot.step(input);
+    /// One core step at the autopilot's `time_ms` with the last fix kept, fresh or not.
+    fn run(&mut self, time_ms: u32, fresh: bool) -> Reply {
+        let (position, velocity) = self.last_fix;
+        let mut input = StepInput::new(self.mission_time(time_ms), position, velocity);
+        input.fresh = fresh;
+        input.blob = &self.blob;
+        let out = self.autopilot.step(&input);
         let mut texts = Vec::new();
         while let Some(e) = self.autopilot.pop_event() {
             texts.push(format!("{e:?}"));
@@ -169,23 +174,11 @@ impl Controller for InProcess {
     ) -> Result<Reply, FilError> {
         self.last_fix = (position, velocity);
         self.epoch.get_or_insert(time_ms);
-        let blob = std::mem::take(&mut self.blob);
-        let mut input = StepInput::new(self.mission_time(time_ms), position, velocity);
-        input.blob = &blob;
-        let reply = self.run(&input);
-        self.blob = blob;
-        Ok(reply)
+        Ok(self.run(time_ms, true))
     }
 
     fn silent(&mut self, _step: u64, time_ms: u32) -> Result<Reply, FilError> {
-        let blob = std::mem::take(&mut self.blob);
-        let (position, velocity) = self.last_fix;
-        let mut input = StepInput::new(self.mission_time(time_ms), position, velocity);
-        input.fresh = false;
-        input.blob = &blob;
-        let reply = self.run(&input);
-        self.blob = blob;
-        Ok(reply)
+        Ok(self.run(time_ms, false))
     }
 }
 
@@ -471,11 +464,7 @@ pub fn fly(
     let mut ground_velocity = [0.0; 3];
     // First step without a position, and the first the companion then runs by itself.
     let cut = link.cut_at.map(|t| ((t / dt).ceil().max(1.0)) as u64);
-    let first_silent = cut.map(|c| {
-        let periods = (mavlink::POSITION_TIMEOUT_MS / period_ms).max(1);
-        c - 1 + u64::from(periods)
-    });
-    let mut held: Option<Reply> = None;
+    let first_silent = cut.map(|c| c - 1 + u64::from(mavlink::timeout_periods(period_ms)));
     for k in 0..steps_max {
         if began.elapsed() > wall_limit {
             return Err(FilError::Timeout(wall_limit));
@@ -488,25 +477,19 @@ pub fn fly(
         let time_ms = u32::try_from(k * u64::from(period_ms))
             .unwrap_or(u32::MAX)
             .wrapping_add(link.boot_ms);
-        let reply = match (cut, first_silent, held.take()) {
-            (Some(c), Some(f), last) if k >= c => {
-                if k >= f {
-                    flight.silent_steps += 1;
-                    controller.silent(k, time_ms)?
-                } else {
-                    // Nothing is exchanged: the autopilot holds the last setpoint.
-                    let mut r = last.unwrap_or(Reply {
-                        velocity_setpoint: Vec3::zeros(),
-                        state: flight.final_state,
-                        texts: Vec::new(),
-                    });
-                    r.texts.clear();
-                    r
-                }
+        let reply = match (cut, first_silent) {
+            (Some(_), Some(f)) if k >= f => {
+                flight.silent_steps += 1;
+                controller.silent(k, time_ms)?
             }
+            // Nothing is exchanged: the autopilot holds the last setpoint.
+            (Some(c), _) if k >= c => Reply {
+                velocity_setpoint: flight.setpoints.last().copied().unwrap_or_else(Vec3::zeros),
+                state: flight.final_state,
+                texts: Vec::new(),
+            },
             _ => controller.step(k, time_ms, to_f32(estimate), to_f32(velocity))?,
         };
-        held = Some(reply.clone());
         flight.steps = k + 1;
         flight.track.push(pos);
         flight.setpoints.push(reply.velocity_setpoint);

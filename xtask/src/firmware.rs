@@ -134,22 +134,14 @@ impl TestOptions {
                     o.timeout = Duration::from_secs(s);
                 }
                 "--cut-link" => {
-                    let t: f64 = value("--cut-link")?
-                        .parse()
-                        .context("--cut-link: not a number of seconds")?;
-                    if !(t.is_finite() && t > 0.0) {
-                        bail!("--cut-link {t}: must be a positive number of seconds");
-                    }
-                    o.cut_link = Some(LinkCut::At(t));
+                    o.cut_link = Some(LinkCut::At(positive_seconds(
+                        "--cut-link",
+                        &value("--cut-link")?,
+                    )?));
                 }
                 "--cut-link-before-end" => {
-                    let t: f64 = value("--cut-link-before-end")?
-                        .parse()
-                        .context("--cut-link-before-end: not a number of seconds")?;
-                    if !(t.is_finite() && t > 0.0) {
-                        bail!("--cut-link-before-end {t}: must be a positive number of seconds");
-                    }
-                    o.cut_link = Some(LinkCut::BeforeEnd(t));
+                    let flag = "--cut-link-before-end";
+                    o.cut_link = Some(LinkCut::BeforeEnd(positive_seconds(flag, &value(flag)?)?));
                 }
                 other => bail!(
                     "firmware-test: unknown argument {other:?} (usage: firmware-test [--plan MAP [--vehicles N] | --blob FILE [--world PLAN_GEOJSON]] [--seed N] [--timeout SECS] [--cut-link SECS | --cut-link-before-end SECS])"
@@ -158,6 +150,17 @@ impl TestOptions {
         }
         Ok(o)
     }
+}
+
+/// `text` as a positive, finite number of seconds, or an error naming `flag`.
+fn positive_seconds(flag: &str, text: &str) -> Result<f64> {
+    let t: f64 = text
+        .parse()
+        .with_context(|| format!("{flag}: not a number of seconds"))?;
+    if !(t.is_finite() && t > 0.0) {
+        bail!("{flag} {t}: must be a positive number of seconds");
+    }
+    Ok(t)
 }
 
 /// When the link is cut.

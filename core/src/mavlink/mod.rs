@@ -45,6 +45,16 @@ pub use parser::{FrameError, Parser, ParserStats, Received};
 /// control period on the companion's own clock, so the core's lost-link failsafe can fire.
 pub const POSITION_TIMEOUT_MS: u32 = 500;
 
+/// Control periods of `period_ms` from the last position to the first step without one
+/// ([`POSITION_TIMEOUT_MS`] rounded down to whole periods, at least 1). The companion steps at
+/// this count, and a host flying it in the loop expects it there.
+pub fn timeout_periods(period_ms: u32) -> u32 {
+    POSITION_TIMEOUT_MS
+        .checked_div(period_ms)
+        .unwrap_or(1)
+        .max(1)
+}
+
 /// Start-of-frame marker of a MAVLink 2 frame.
 pub const STX_V2: u8 = 0xFD;
 /// Bytes before the payload: STX, len, incompat, compat, seq, sysid, compid, msgid (3).
