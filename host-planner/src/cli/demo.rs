@@ -47,14 +47,7 @@ fn ours(name: &str) -> bool {
 pub fn run(_args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let dir = Path::new("sortie-demo");
-    let out = output::OutputDir::claim(dir, OWNER, false, &[])?;
-    match demo_into(dir, &out, t0) {
-        Ok(()) => Ok(()),
-        Err(e) => {
-            out.abandon();
-            Err(e)
-        }
-    }
+    output::OutputDir::claim_for(dir, OWNER, false, &[], |out| demo_into(dir, out, t0))
 }
 
 /// Plans, flies and writes into the claimed `./sortie-demo`.

@@ -141,14 +141,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         inputs_given.push(("--profile", p.as_path()));
     }
     // Claim the output folder (refuse a foreign one, create and mark a new one) before any work.
-    let out_dir = output::OutputDir::claim(&args.out, output::PLAN, args.force, &inputs_given)?;
-    match plan_into(&args, &out_dir) {
-        Ok(()) => Ok(()),
-        Err(e) => {
-            out_dir.abandon();
-            Err(e)
-        }
-    }
+    output::OutputDir::claim_for(&args.out, output::PLAN, args.force, &inputs_given, |out| {
+        plan_into(&args, out)
+    })
 }
 
 /// Plans and writes into the claimed folder.

@@ -96,14 +96,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         inputs.push(("--profile", Path::new(p)));
     }
     // Claim the output folder (refuse a foreign one, create and mark a new one) before any work.
-    let out = output::OutputDir::claim(&args.out, OWNER, args.force, &inputs)?;
-    match roadmap_into(&args, &out) {
-        Ok(()) => Ok(()),
-        Err(e) => {
-            out.abandon();
-            Err(e)
-        }
-    }
+    output::OutputDir::claim_for(&args.out, OWNER, args.force, &inputs, |out| {
+        roadmap_into(&args, out)
+    })
 }
 
 /// Builds the roadmap and writes it into the claimed folder.

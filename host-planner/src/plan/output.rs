@@ -356,6 +356,23 @@ impl OutputDir {
         Ok(())
     }
 
+    /// [`OutputDir::claim`]s `dir`, runs `work` in it, and [`OutputDir::abandon`]s the folder
+    /// if the work fails: what `plan`, `roadmap` and `demo` do with their output.
+    pub fn claim_for<E: From<OutputError>>(
+        dir: &Path,
+        owner: Owner,
+        force: bool,
+        inputs: &[(&str, &Path)],
+        work: impl FnOnce(&OutputDir) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let out = Self::claim(dir, owner, force, inputs)?;
+        let result = work(&out);
+        if result.is_err() {
+            out.abandon();
+        }
+        result
+    }
+
     /// Gives the folder up after a failed run: a folder [`OutputDir::claim`] created is removed
     /// again when it holds nothing but the marker; otherwise it is left as it is.
     pub fn abandon(self) {
