@@ -67,7 +67,7 @@ pub enum EventKind {
         jump: f32,
     },
     /// A breach hold ends: the vehicle has been back inside its corridor for
-    /// `BREACH_RESUME_S` and resumes the route where the hold circle next faces along the leg.
+    /// `BREACH_RESUME_S` and resumes the route once its ground track next points along the leg.
     BreachResume {
         /// How long the hold lasted, s.
         held: f32,

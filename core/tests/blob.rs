@@ -521,3 +521,28 @@ proptest! {
         let _ = mission::decode(&blob);
     }
 }
+
+/// Found by the `blob_payload` fuzz target: a payload the decoder accepts although it is not
+/// byte for byte what the encoder writes. Re-encoded, the mission decodes the same; only the
+/// contingency index's offset and CRC, which locate that section in its own blob, differ.
+#[test]
+fn an_accepted_payload_round_trips_apart_from_the_contingency_locator() {
+    let hex = "00010000000000003244020000003100ffff0000ff0000400000002b3f00001a00000000000000000000000000000000002d2bfa010000470200000000000032040200000037ffffff0000ff200000830000000000000000002b3f00000000000a1a0000000000007e02000000000000d52b00010000000000000080000000002f0301000300250400000000000200000460003b600001d2496b03e4000000";
+    let payload: Vec<u8> = (0..hex.len() / 2)
+        .map(|i| u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).unwrap())
+        .collect();
+    let mut blob = Vec::new();
+    blob.extend_from_slice(&mission::MAGIC);
+    blob.extend_from_slice(&mission::VERSION.to_le_bytes());
+    blob.extend_from_slice(&[0; 10]);
+    blob.extend_from_slice(&payload);
+    reseal(&mut blob);
+    let m = mission::decode(&blob).expect("the fuzzer's payload is accepted");
+    let mut buf = vec![0u8; sortie_core::config::MAX_BLOB_BYTES];
+    let n = mission::encode(&m, &mut buf).expect("re-encodes");
+    let mut again = mission::decode(&buf[..n]).expect("decodes");
+    assert_ne!(n, blob.len(), "the input is not the encoder's own bytes");
+    again.contingencies.offset = m.contingencies.offset;
+    again.contingencies.crc = m.contingencies.crc;
+    assert!(again == m);
+}

@@ -170,18 +170,26 @@ fn fly(
         if out.state == Done && run.done_at.is_none() {
             run.done_at = Some(t);
         }
-        run.max_margin = run.max_margin.max(out.alarms.margin);
+        // Counted while flying: at `Done` the vehicle lands (as in the simulator), while this
+        // loop goes on stepping a point mass that a fixed-wing's commands now circle.
+        if out.state != Done {
+            run.max_margin = run.max_margin.max(out.alarms.margin);
+        }
         assert!(
             out.velocity_setpoint.iter().all(|c| c.is_finite())
                 && out.velocity_setpoint.norm() <= m.profile.vmax + 1e-3,
             "setpoint {:?} at t = {t}",
             out.velocity_setpoint
         );
+        // Drained every step, as the firmware does for its STATUSTEXT: the core's log is a ring
+        // of the latest events, and a long hold fills it.
+        while let Some(e) = ap.pop_event() {
+            run.events.push(e.kind);
+        }
         veh.step(&out.velocity_setpoint);
         run.track.push((t, veh.x.into()));
         run.max_off_route = run.max_off_route.max(off_square(veh.x.into()));
     }
-    run.events = ap.events().map(|e| e.kind).collect();
     run.ap = ap;
     run
 }
@@ -235,23 +243,25 @@ fn kick() -> World {
     }
 }
 
+/// An operator's hold on leg 1 (x = 50 line) at t = 9 s, resumed at 24 s.
 #[test]
-fn breach_holds_on_the_centreline_then_resumes_retimed() {
+fn hold_circles_the_centreline_then_resumes_retimed() {
     let m = scenario_mission(FailsafeAction::HoldOnCentreline);
-    let mut w = kick();
-    w.commands.push((20.0, Command::Resume));
-    let run = fly(&m, &[], &w, 40.0);
+    let w = World {
+        commands: vec![(9.0, Command::Hold), (24.0, Command::Resume)],
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &w, 50.0);
     assert_eq!(run.states, [PreFlight, Follow, Hold, Follow, Done]);
-    assert_eq!(run.max_margin, MarginLevel::Breach);
-    assert!(has(&run.events, |e| matches!(
-        e,
-        EventKind::Margin {
-            level: MarginLevel::Breach,
-            ..
-        }
-    )));
+    // The circle (3.125 m) fits the corridor's 3.75 m allowance: no warning.
+    assert!(
+        run.max_margin < MarginLevel::Warning,
+        "{:?}",
+        run.max_margin
+    );
     // While holding, the fixed-wing circles a point of leg 1's centreline (x = 50) at vmin on
-    // a circle of radius 1.25·vmin²/amax = 3.125 m.
+    // a circle of radius 1.25·vmin²/amax = 3.125 m (the vehicle, lagging by τv, flies inside
+    // it).
     let lap = 2.0 * std::f32::consts::PI * 3.125 / 5.0;
     let held: Vec<[f32; 3]> = run
         .track
@@ -261,14 +271,83 @@ fn breach_holds_on_the_centreline_then_resumes_retimed() {
         .collect();
     let cx = held.iter().map(|p| p[0]).sum::<f32>() / held.len() as f32;
     let cy = held.iter().map(|p| p[1]).sum::<f32>() / held.len() as f32;
-    assert!((cx - 50.0).abs() < 0.3, "circle centre x {cx}");
+    assert!((cx - 50.0).abs() < 0.5, "circle centre x {cx}");
     for p in &held {
         let r = ((p[0] - cx).powi(2) + (p[1] - cy).powi(2)).sqrt();
-        assert!((2.5..4.0).contains(&r), "radius {r} at {p:?}");
+        assert!((1.8..3.5).contains(&r), "radius {r} at {p:?}");
     }
-    // Re-timed: the route ends ~11 s (the hold) after its planned end (26 s).
+    // Still on the same circle laps later: the orbit does not drift off its centre (the
+    // centre of each lap, one every half lap until the resume, stays within 0.5 m of the
+    // centreline and within 1 m of the others).
+    let centres: Vec<(f32, f32)> = (0..7)
+        .map(|k| {
+            let t0 = 9.5 + k as f32 * lap / 2.0;
+            let lap_track: Vec<[f32; 3]> = run
+                .track
+                .iter()
+                .filter(|(t, _)| (t0..t0 + lap).contains(t))
+                .map(|s| s.1)
+                .collect();
+            let n = lap_track.len() as f32;
+            (
+                lap_track.iter().map(|p| p[0]).sum::<f32>() / n,
+                lap_track.iter().map(|p| p[1]).sum::<f32>() / n,
+            )
+        })
+        .collect();
+    for &(x, y) in &centres {
+        assert!((x - 50.0).abs() < 0.5, "lap centres {centres:?}");
+        for &(x2, y2) in &centres {
+            assert!((x - x2).hypot(y - y2) < 1.0, "lap centres {centres:?}");
+        }
+    }
+    // Resumed once flying along the leg (within a lap of the command), and re-timed: the
+    // route ends the hold's length (15 s, and up to a lap more) after its planned end (26 s).
     let done = run.done_at.unwrap();
-    assert!(done > 26.0 + 10.0 && done < 26.0 + 12.5, "done at {done}");
+    assert!(
+        done > 26.0 + 14.5 && done < 26.0 + 15.0 + lap,
+        "done at {done}"
+    );
+}
+
+/// A 5 m sideways jump on leg 1 beyond the corridor's allowance: the breach holds, and the
+/// hold ends by itself once the vehicle has been back inside for `BREACH_RESUME_S`.
+#[test]
+fn breach_holds_on_the_centreline_then_resumes_retimed() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let run = fly(&m, &[], &kick(), 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Hold, Follow, Done]);
+    assert_eq!(run.max_margin, MarginLevel::Breach);
+    let held = run
+        .events
+        .iter()
+        .find_map(|e| match e {
+            EventKind::BreachResume { held } => Some(*held),
+            _ => None,
+        })
+        .expect("the breach hold ends by itself");
+    assert!(
+        held >= sortie_core::autopilot::BREACH_RESUME_S,
+        "held {held}"
+    );
+    // During the hold the vehicle stays within the circle's radius (plus the jump it is
+    // recovering from) of leg 1's centreline.
+    let hold_x: Vec<f32> = run
+        .track
+        .iter()
+        .filter(|(t, _)| (9.6..9.0 + held).contains(t))
+        .map(|s| s.1[0])
+        .collect();
+    assert!(!hold_x.is_empty());
+    assert!(hold_x.iter().all(|x| (x - 50.0).abs() < 5.5), "{hold_x:?}");
+    // Re-timed: the route ends at least the hold's length after its planned end (26 s), and
+    // at most a lap of the hold circle (waiting to face along the leg) later.
+    let lap = 2.0 * std::f32::consts::PI * 3.125 / 5.0;
+    let done = run.done_at.unwrap();
+    assert!(
+        done > 26.0 + held - 0.5 && done < 26.0 + held + lap + 1.0,
+        "done at {done}, held {held}"
+    );
 }
 
 #[test]

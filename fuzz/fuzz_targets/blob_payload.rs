@@ -1,6 +1,8 @@
 //! Fuzzes the blob's payload behind a valid header and CRC, so the section decoders and the
 //! validation run on every input instead of stopping at the CRC check. Accepted payloads must
-//! re-encode to a mission that decodes identically; nothing may panic.
+//! re-encode to a mission that decodes identically, apart from the contingency index's offset
+//! and CRC, which locate the contingency section in *its* blob (an accepted payload need not
+//! be byte for byte what the encoder writes, so the section can move); nothing may panic.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -22,6 +24,9 @@ fuzz_target!(|payload: &[u8]| {
     if let Ok(mission) = decode(&blob) {
         let mut buf = vec![0u8; sortie_core::config::MAX_BLOB_BYTES];
         let n = encode(&mission, &mut buf).expect("a decoded mission re-encodes");
-        assert!(decode(&buf[..n]).expect("re-encoded mission decodes") == mission);
+        let mut again = decode(&buf[..n]).expect("re-encoded mission decodes");
+        again.contingencies.offset = mission.contingencies.offset;
+        again.contingencies.crc = mission.contingencies.crc;
+        assert!(again == mission);
     }
 });

@@ -99,21 +99,23 @@ fn main() {
                     let row = match plan::plan(&inputs) {
                         Err(e) => format!("{} | | | | | |", refusal(&e)),
                         Ok(p) => {
-                            let flown = fly::world(&p.obstacles_enu).and_then(|world| {
-                                fly::fly(
-                                    p.blobs.clone(),
-                                    &world,
-                                    fly::FlyOptions {
-                                        runs,
-                                        seed: 2,
-                                        gps_cep_m: 2.0,
-                                        gust_accel: 0.0,
-                                        steady_wind: fly::steady_wind(&wind),
-                                        e_map_m: p.budget.e_map_m,
-                                        separation_m: p.onboard_separation_m,
-                                    },
-                                )
-                            });
+                            let flown = fly::world(&p.obstacles_enu)
+                                .map_err(fly::FlyError::from)
+                                .and_then(|world| {
+                                    fly::fly(
+                                        p.blobs.clone(),
+                                        &world,
+                                        fly::FlyOptions {
+                                            runs,
+                                            seed: 2,
+                                            gps_cep_m: 2.0,
+                                            gust_accel: 0.0,
+                                            steady_wind: fly::steady_wind(&wind),
+                                            e_map_m: p.budget.e_map_m,
+                                            separation_m: p.onboard_separation_m,
+                                        },
+                                    )
+                                });
                             match flown {
                                 Ok(v) => format!(
                                     "issued | {} | {} | {} | {:.1} | {:.1} |",

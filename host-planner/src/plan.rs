@@ -125,8 +125,8 @@ pub enum ParamsError {
     #[error("cannot re-serialize the configuration")]
     Rewrite(#[source] toml::ser::Error),
     /// The `[plan] wind` table.
-    #[error("[plan] wind: {0}")]
-    Wind(String),
+    #[error("[plan] wind")]
+    Wind(#[source] crate::timing::WindError),
 }
 
 impl PlanParams {
@@ -192,9 +192,35 @@ pub fn split_plan_section(text: &str) -> Result<(String, PlanParams), ParamsErro
     Ok((rest, params))
 }
 
+/// Parses a whole plan configuration from TOML text: `[plan]` for the planner, the rest for the
+/// stages' own [`Config`](crate::config::Config). What `sortie plan --config FILE` reads, without
+/// the file (the fuzzing entry point).
+pub fn parse_config(text: &str) -> Result<(crate::config::Config, PlanParams), ParamsError> {
+    let (rest, params) = split_plan_section(text)?;
+    let config =
+        crate::config::Config::from_toml_str(&rest).map_err(|e| ParamsError::Toml(Box::new(e)))?;
+    Ok((config, params))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parse_config_reads_every_section_and_names_the_bad_one() {
+        let (config, params) =
+            parse_config("[budget]\nn_ph = 4.0\n[plan]\nvertical_separation_m = 8.0\n").unwrap();
+        assert_eq!(config.budget.n_ph, 4.0);
+        assert_eq!(params.vertical_separation_m, 8.0);
+        assert!(matches!(
+            parse_config("[roadmap]\ngrid = 1.0\n"),
+            Err(ParamsError::Toml(_))
+        ));
+        assert!(matches!(
+            parse_config("[plan]\nlaunch_slots = -1\n"),
+            Err(ParamsError::Section(_))
+        ));
+    }
 
     #[test]
     fn plan_section_is_split_and_validated() {

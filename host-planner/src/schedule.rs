@@ -14,6 +14,7 @@
 use serde::Serialize;
 
 use crate::deconflict::{Track, TrackPoint};
+use crate::roadmap::geom::point_segment;
 use crate::roadmap::{EdgeId, NodeId, Roadmap};
 
 /// A roadmap path: `nodes.len() == edges.len() + 1`, `edges[k]` joins `nodes[k]` and
@@ -26,9 +27,19 @@ pub struct RoadPath {
     pub edges: Vec<EdgeId>,
 }
 
+/// Two paths that do not join: the second does not start where the first ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("path ends at node {end} but the next starts at {start}")]
+pub struct PathJoinError {
+    /// Where the first path ends.
+    pub end: NodeId,
+    /// Where the next one starts.
+    pub start: NodeId,
+}
+
 impl RoadPath {
     /// Appends `next` (which must start where this path ends).
-    pub fn extend(&mut self, next: &RoadPath) -> Result<(), String> {
+    pub fn extend(&mut self, next: &RoadPath) -> Result<(), PathJoinError> {
         match (self.nodes.last(), next.nodes.first()) {
             (None, _) => {
                 *self = next.clone();
@@ -39,7 +50,7 @@ impl RoadPath {
                 self.edges.extend_from_slice(&next.edges);
                 Ok(())
             }
-            (Some(a), Some(b)) => Err(format!("path ends at node {a} but the next starts at {b}")),
+            (Some(&end), Some(&start)) => Err(PathJoinError { end, start }),
             (Some(_), None) => Ok(()),
         }
     }
@@ -291,7 +302,7 @@ fn douglas_peucker(pts: &[[f64; 2]], tol: f64, keep: &mut [bool]) {
         }
         let (mut worst, mut at) = (0.0, a);
         for (i, p) in pts.iter().enumerate().take(b).skip(a + 1) {
-            let d = point_segment_distance(*p, pts[a], pts[b]);
+            let d = point_segment(*p, pts[a], pts[b]);
             if d > worst {
                 worst = d;
                 at = i;
@@ -303,18 +314,6 @@ fn douglas_peucker(pts: &[[f64; 2]], tol: f64, keep: &mut [bool]) {
             stack.push((at, b));
         }
     }
-}
-
-/// Distance from `p` to the segment `a`–`b`.
-pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let s = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - s * dx).hypot(p[1] - a[1] - s * dy)
 }
 
 /// One sample of the speed profile: between two samples the acceleration is constant.
@@ -420,6 +419,27 @@ pub struct TimingSpec {
     pub half_width_extra_m: f64,
 }
 
+/// Why [`build`] could not time a path (the vehicle is 1-based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum BuildError {
+    /// The geometry and its speed profile do not fit together.
+    #[error("vehicle {vehicle}: path of {vertices} vertices with {vertex_samples} vertex samples")]
+    BadGeometry {
+        /// Vehicle.
+        vehicle: usize,
+        /// Path vertices.
+        vertices: usize,
+        /// Samples given for them.
+        vertex_samples: usize,
+    },
+    /// The route's waypoints all fall at one moment.
+    #[error("vehicle {vehicle}: the route has no duration")]
+    NoDuration {
+        /// Vehicle.
+        vehicle: usize,
+    },
+}
+
 /// Builds the schedule from a (simplified) geometry and its speed profile. Every profile sample
 /// becomes a waypoint (path vertices and the points where the acceleration changes), so each leg
 /// has a constant acceleration and the onboard reference (start speed + constant acceleration
@@ -430,14 +450,14 @@ pub fn build(
     vertex_samples: &[usize],
     visits: Vec<NodeId>,
     spec: TimingSpec,
-) -> Result<Schedule, String> {
+) -> Result<Schedule, BuildError> {
     let nv = g.points.len();
     if nv < 2 || vertex_samples.len() != nv || samples.is_empty() {
-        return Err(format!(
-            "vehicle {}: path of {nv} vertices with {} vertex samples",
-            spec.vehicle + 1,
-            vertex_samples.len()
-        ));
+        return Err(BuildError::BadGeometry {
+            vehicle: spec.vehicle + 1,
+            vertices: nv,
+            vertex_samples: vertex_samples.len(),
+        });
     }
     let mut cum = vec![0.0; nv];
     for i in 1..nv {
@@ -495,10 +515,9 @@ pub fn build(
         }
     }
     if waypoints.len() < 2 {
-        return Err(format!(
-            "vehicle {}: the route has no duration",
-            spec.vehicle + 1
-        ));
+        return Err(BuildError::NoDuration {
+            vehicle: spec.vehicle + 1,
+        });
     }
     if let Some(last) = waypoints.last_mut() {
         last.node = g.node[nv - 1];
@@ -590,7 +609,7 @@ mod tests {
             let d = s
                 .points
                 .windows(2)
-                .map(|w| point_segment_distance(*q, w[0], w[1]))
+                .map(|w| point_segment(*q, w[0], w[1]))
                 .fold(f64::INFINITY, f64::min);
             assert!(d <= 2.0 + 1e-9, "{d}");
         }

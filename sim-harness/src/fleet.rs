@@ -122,8 +122,8 @@ pub enum SimError {
         error: ValidationError,
     },
     /// The trace settings are unusable.
-    #[error("{0}")]
-    BadTrace(String),
+    #[error(transparent)]
+    BadTrace(#[from] crate::trace::TraceConfigError),
     /// Two missions carry the same vehicle id.
     #[error("missions {first} and {second} both carry vehicle id {vehicle}")]
     DuplicateVehicle {
@@ -693,7 +693,7 @@ pub fn run_traced(
     config: &SimConfig,
     trace: &TraceConfig,
 ) -> Result<(FleetMetrics, FleetTrace), SimError> {
-    trace.validate().map_err(SimError::BadTrace)?;
+    trace.validate()?;
     let (metrics, vehicles) = run_loop::<true>(fleet, world, config, Some(trace));
     let stride = trace.stride(fleet.period);
     Ok((

@@ -52,9 +52,12 @@ pub fn to_f32(a: V3) -> sortie_core::Vec3 {
     sortie_core::Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32)
 }
 
-/// Squared distance from point `p` to segment `a`–`b` in the plane.
+/// The vector from the point of segment `a`–`b` closest to `p`, to `p`, in the plane (`p − a`
+/// less its projection onto the segment, clamped to the ends). Its length is the distance from
+/// `p` to the segment: this is the one point-to-segment projection of the simulator and the
+/// planner (the planner's `roadmap::geom::point_segment` is its length).
 #[inline]
-pub fn dist2_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+pub fn point_segment_offset(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let (px, py) = (p[0] - a[0], p[1] - a[1]);
     let len2 = dx * dx + dy * dy;
@@ -63,7 +66,14 @@ pub fn dist2_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     } else {
         0.0
     };
-    let (ex, ey) = (px - t * dx, py - t * dy);
+    [px - t * dx, py - t * dy]
+}
+
+/// Squared distance from point `p` to segment `a`–`b` in the plane (no square root, for the
+/// per-step clearance queries).
+#[inline]
+pub fn dist2_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let [ex, ey] = point_segment_offset(p, a, b);
     ex * ex + ey * ey
 }
 

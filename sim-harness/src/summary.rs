@@ -90,7 +90,24 @@ pub struct ContingencySummary {
     /// The vehicle whose loss it covers.
     pub lost: u8,
     /// Its route, or why it could not be read.
-    pub route: Result<RouteSummary, String>,
+    pub route: Result<RouteSummary, ContingencyReadError>,
+}
+
+/// Why a contingency schedule listed in a blob could not be read. Serializes as its message.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ContingencyReadError {
+    /// The index says the blob covers the loss, but no schedule is stored for it.
+    #[error("listed as covered but not found")]
+    Missing,
+    /// The stored schedule does not decode.
+    #[error(transparent)]
+    Decode(#[from] mission::DecodeError),
+}
+
+impl Serialize for ContingencyReadError {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 /// Everything `sortie inspect` shows.
@@ -166,8 +183,8 @@ pub fn summarize(m: &Mission, blob: &[u8]) -> MissionSummary {
         scratch.clear();
         let route = match mission::contingency(blob, m, lost, &mut scratch) {
             Ok(true) => Ok(RouteSummary::of(&scratch)),
-            Ok(false) => Err("listed as covered but not found".to_string()),
-            Err(e) => Err(e.to_string()),
+            Ok(false) => Err(ContingencyReadError::Missing),
+            Err(e) => Err(ContingencyReadError::Decode(e)),
         };
         contingencies.push(ContingencySummary { lost, route });
     }

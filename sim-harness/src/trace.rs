@@ -57,26 +57,33 @@ impl Default for TraceConfig {
     }
 }
 
+/// A [`TraceConfig`] field out of range; the message names the field.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum TraceConfigError {
+    /// `every` is not a positive number of seconds.
+    #[error("trace interval `every` = {0} s must be a positive number of seconds")]
+    Every(f64),
+    /// `collision_clearance` is not finite.
+    #[error("trace `collision_clearance` = {0} m must be finite")]
+    CollisionClearance(f64),
+    /// `separation` is not a non-negative number of metres.
+    #[error("trace `separation` = {0} m must be a non-negative number of metres")]
+    Separation(f64),
+}
+
 impl TraceConfig {
     /// Checks the fields (the error names the field).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), TraceConfigError> {
         if !(self.every.is_finite() && self.every > 0.0) {
-            return Err(format!(
-                "trace interval `every` = {} s must be a positive number of seconds",
-                self.every
-            ));
+            return Err(TraceConfigError::Every(self.every));
         }
         if !self.collision_clearance.is_finite() {
-            return Err(format!(
-                "trace `collision_clearance` = {} m must be finite",
-                self.collision_clearance
+            return Err(TraceConfigError::CollisionClearance(
+                self.collision_clearance,
             ));
         }
         if !(self.separation.is_finite() && self.separation >= 0.0) {
-            return Err(format!(
-                "trace `separation` = {} m must be a non-negative number of metres",
-                self.separation
-            ));
+            return Err(TraceConfigError::Separation(self.separation));
         }
         Ok(())
     }
@@ -355,12 +362,23 @@ mod tests {
         assert_eq!(c(0.001).stride(0.01), 1);
         assert_eq!(c(0.026).stride(0.01), 3);
         assert!(c(0.0).validate().is_err());
-        assert!(c(f64::NAN).validate().unwrap_err().contains("every"));
+        assert!(
+            c(f64::NAN)
+                .validate()
+                .unwrap_err()
+                .to_string()
+                .contains("every")
+        );
         let bad = TraceConfig {
             separation: -1.0,
             ..TraceConfig::default()
         };
-        assert!(bad.validate().unwrap_err().contains("separation"));
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("separation")
+        );
         assert!(TraceConfig::default().validate().is_ok());
     }
 

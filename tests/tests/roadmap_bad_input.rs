@@ -1,6 +1,7 @@
 //! Bad input to the map reader and the roadmap: each gives a clear error or a clear empty result,
 //! never a panic.
 
+use sortie_planner::error_chain;
 use sortie_planner::map::{self, MapData, MapError};
 use sortie_planner::roadmap::{self, RoadmapError, RoadmapParams};
 use std::path::PathBuf;
@@ -28,15 +29,15 @@ fn non_geojson_is_a_parse_error() {
     let p = temp("a.geojson", "this is not json");
     let e = map::load(&p).unwrap_err();
     assert!(
-        matches!(e, MapError::Parse { .. }) && e.to_string().contains("not JSON"),
+        matches!(e, MapError::Parse { .. }) && error_chain(&e).contains("not JSON"),
         "{e}"
     );
     let p = temp("b.geojson", r#"{"hello": 1}"#);
     let e = map::load(&p).unwrap_err();
-    assert!(e.to_string().contains("not GeoJSON"), "{e}");
+    assert!(error_chain(&e).contains("not GeoJSON"), "{e}");
     let p = temp("c.osm", "<html></html>");
     let e = map::load(&p).unwrap_err();
-    assert!(e.to_string().contains("not OSM XML"), "{e}");
+    assert!(error_chain(&e).contains("not OSM XML"), "{e}");
     let p = temp("d.txt", "");
     assert!(matches!(
         map::load(&p).unwrap_err(),
@@ -61,9 +62,9 @@ fn bad_coordinate_names_the_feature() {
         "badcoord.geojson",
         r#"{"type":"FeatureCollection","features":[{"type":"Feature","id":"b7","properties":{},"geometry":{"type":"Polygon","coordinates":[[[14.4,50.1],[14.5,"x"],[14.5,50.2],[14.4,50.1]]]}}]}"#,
     );
-    let e = map::load(&p).unwrap_err();
+    let e = error_chain(&map::load(&p).unwrap_err());
     assert!(
-        e.to_string().contains("feature b7") && e.to_string().contains("ring 0 position 1"),
+        e.contains("feature b7") && e.contains("ring 0 position 1"),
         "{e}"
     );
 }

@@ -81,6 +81,12 @@ const BENCHES: &[Bench] = &[
         target: "wind",
         about: "plans in steady wind × 8 directions × 3 maps, both profiles: refused, or flown 20 times",
     },
+    Bench {
+        name: "cities",
+        package: "sortie-planner",
+        target: "cities",
+        about: "4-vehicle plans over 300 generated cities, both profiles: refused, or flown 10 times",
+    },
 ];
 
 /// Prefix of the environment variables the benches read.

@@ -4,6 +4,8 @@
 //! * `ci` — fmt check, clippy `-D warnings`, every test, the core for thumbv7em, the firmware.
 //! * `bench <NAME|all>` — run benchmarks that print tables and record them in
 //!   `docs/benchmarks.md` (`cargo xtask bench list` lists them).
+//! * `fuzz [TARGET|all|list] [--time S] [--runs N]` — run the cargo-fuzz targets of `fuzz/`
+//!   for a bounded time each and print a table (executions, exec/s, corpus, crashes).
 //! * `firmware-test [--plan MAP | --blob FILE] [--seed N] [--timeout SECS]` — the firmware in
 //!   the loop (QEMU).
 //! * `panic-check [ELF]`, `size-check [ELF]` — the firmware ELF checks alone.
@@ -15,6 +17,7 @@ use anyhow::{Context, Result, bail};
 mod bench;
 mod ci;
 mod firmware;
+mod fuzz;
 mod lint;
 mod setup;
 
@@ -23,6 +26,7 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("ci") => ci::run(),
         Some("bench") => bench::run(&args[1..]),
+        Some("fuzz") => fuzz::run(&args[1..]),
         Some("firmware-test") => {
             setup::ensure_firmware_tools()?;
             firmware::test(&args[1..])
@@ -33,7 +37,7 @@ fn main() -> Result<()> {
         }
         _ => {
             eprintln!(
-                "usage: cargo xtask <ci | bench NAME|all [ARGS...] | firmware-test [--plan MAP | --blob FILE] | panic-check [ELF] | size-check [ELF]>"
+                "usage: cargo xtask <ci | bench NAME|all [ARGS...] | fuzz [TARGET|all|list] [--time S] [--runs N] | firmware-test [--plan MAP | --blob FILE] | panic-check [ELF] | size-check [ELF]>"
             );
             bail!("unknown or missing task")
         }

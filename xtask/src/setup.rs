@@ -1,6 +1,7 @@
 //! What `cargo xtask ci` needs besides the workspace, installed when missing: the MCU target
 //! and the clippy/rustfmt components (through rustup), `cargo-machete` (through cargo), and
-//! `qemu-system-arm` (through apt-get when running as root; otherwise the error says how).
+//! `qemu-system-arm` (through apt-get when running as root; otherwise the error says how); and
+//! for `cargo xtask fuzz`, a nightly toolchain and `cargo-fuzz`.
 
 use std::process::{Command, Stdio};
 
@@ -45,6 +46,27 @@ fn ensure_rustup_item(kind: &str, name: &str) -> Result<()> {
     }
     eprintln!("xtask: installing the Rust {kind} {name}");
     crate::run(Command::new("rustup").args([kind, "add", name]))
+}
+
+/// What `cargo xtask fuzz` needs: a nightly toolchain (libFuzzer's coverage instrumentation
+/// takes `-Z` flags) and `cargo-fuzz`. Nightly is installed with the minimal profile beside the
+/// pinned stable, which stays the default for everything else.
+pub fn ensure_fuzz_tools() -> Result<()> {
+    if !quiet(Command::new("rustup").args(["run", "nightly", "rustc", "--version"])) {
+        eprintln!("xtask: installing the nightly toolchain (minimal profile) for cargo-fuzz");
+        crate::run(Command::new("rustup").args([
+            "toolchain",
+            "install",
+            "nightly",
+            "--profile",
+            "minimal",
+        ]))?;
+    }
+    if quiet(Command::new("cargo-fuzz").arg("--version")) {
+        return Ok(());
+    }
+    eprintln!("xtask: installing cargo-fuzz");
+    crate::run(crate::cargo().args(["install", "cargo-fuzz", "--locked"]))
 }
 
 fn ensure_cargo_machete() -> Result<()> {

@@ -103,7 +103,8 @@ impl Autopilot {
     }
 
     /// The prediction a fix is gated against: dead reckoning with the vehicle line of Eq. (4)
-    /// driven by our own last setpoint (the vehicle's autopilot keeps following it), from the
+    /// driven by our own last setpoint (the vehicle's autopilot keeps following it, as an air
+    /// velocity, so the ground velocity tends to the setpoint plus the wind estimate), from the
     /// last estimate; the launch point before the first accepted fix.
     fn predict(&self, dt: f32) -> (Vec3, Vec3) {
         if self.on_ground() {
@@ -111,7 +112,7 @@ impl Autopilot {
         }
         let (p, v) = self.est;
         let tau_v = self.mission.profile.tau_v.max(1e-3);
-        let dv = (self.u_last - v) * (dt / tau_v);
+        let dv = (self.u_last + self.wind.wind() - v) * (dt / tau_v);
         (p + v * dt, v + dv)
     }
 

@@ -8,6 +8,9 @@ use crate::mission::{self, FailsafeAction, Waypoint};
 use crate::reference::Reference;
 use crate::{replan, separation};
 
+/// A fixed-wing leaves its hold when its ground track is within 25° of the leg (cos 25°).
+pub const RESUME_HEADING_COS: f32 = 0.906;
+
 impl Autopilot {
     pub(super) fn command(
         &mut self,
@@ -173,9 +176,10 @@ impl Autopilot {
     }
 
     /// Leaves a hold after a `Resume` command: at once for a hover-capable vehicle; for a
-    /// fixed-wing when its hold circle next passes the entry angle, where it flies along the leg
-    /// (resuming mid-circle would point it the wrong way). The route is re-timed by the length
-    /// of the hold.
+    /// fixed-wing once its own ground track points along the leg (within
+    /// [`RESUME_HEADING_COS`]), which on the hold circle happens once a lap near the entry
+    /// point. Resuming mid-circle would point it the wrong way. The route is re-timed by the
+    /// length of the hold.
     pub(super) fn try_resume(&mut self, t: f32) {
         let (FlightState::Hold, true, Some((_, since))) =
             (self.state, self.resume_pending, self.hold)
@@ -186,12 +190,10 @@ impl Autopilot {
         let aligned = if p.hover || p.vmin <= 0.0 || p.amax <= 0.0 {
             true
         } else {
-            let r = 1.25 * p.vmin * p.vmin / p.amax;
-            let lap = core::f32::consts::TAU * r / p.vmin;
-            // Floor-based remainder: libm's `fmodf` carries assertion panics into the firmware.
-            let held = (t - since).max(0.0);
-            let into = held - lap * libm::floorf(held / lap);
-            into < p.period * 1.5
+            let track = self.est.1.xy();
+            let speed = track.norm();
+            self.hold_leg == ZERO2
+                || (speed > 0.5 * p.vmin && track.dot(&self.hold_leg) >= RESUME_HEADING_COS * speed)
         };
         if aligned {
             self.resume_pending = false;
@@ -264,8 +266,7 @@ impl Autopilot {
                     (Some(a), Some(b)) => heading_of(a, b),
                     _ => Vec2::new(0.0, 1.0),
                 };
-                // Anticlockwise circle: direction (−sin a, cos a) equals the heading at a0.
-                self.hold_angle = libm::atan2f(-heading.x, heading.y);
+                self.enter_hold_circle(pos, &point, &heading);
                 self.hold = Some((point, t));
                 self.resume_pending = false;
                 self.set_state(t, FlightState::Hold);
@@ -348,7 +349,7 @@ impl Autopilot {
                 }
                 self.hold = Some((Vec3::new(pos.x, pos.y, z), t));
                 self.resume_pending = false;
-                self.hold_angle = 0.0;
+                self.enter_hold_circle(pos, &Vec3::new(pos.x, pos.y, z), &ZERO2);
                 self.set_state(t, FlightState::Hold);
             }
         }
@@ -402,6 +403,31 @@ impl Autopilot {
 }
 
 /// The horizontal direction of the leg `a → b` (not normalised).
+impl Autopilot {
+    /// Sets up the fixed-wing hold circle about `centre` for a vehicle at `pos` on a leg of
+    /// direction `heading` (zero where there is none): the circle turns the way the vehicle
+    /// is already turning about the centre (anticlockwise when it is on the centre), and its
+    /// clocked entry angle `a0` is where that direction equals the heading.
+    fn enter_hold_circle(&mut self, pos: &Vec3, centre: &Vec3, heading: &Vec2) {
+        let rel = pos.xy() - centre.xy();
+        let v = self.est.1.xy();
+        let turn = rel.x * v.y - rel.y * v.x;
+        self.hold_dir = if turn < 0.0 { -1.0 } else { 1.0 };
+        let n = heading.norm();
+        self.hold_leg = if n > 0.0 && n.is_finite() {
+            heading / n
+        } else {
+            ZERO2
+        };
+        // Direction dir·(−sin a, cos a) equals the heading at a0.
+        self.hold_angle = if self.hold_leg == ZERO2 {
+            0.0
+        } else {
+            libm::atan2f(-self.hold_dir * heading.x, self.hold_dir * heading.y)
+        };
+    }
+}
+
 fn heading_of(a: &Waypoint, b: &Waypoint) -> Vec2 {
     b.pos.xy() - a.pos.xy()
 }

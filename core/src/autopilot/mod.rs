@@ -5,7 +5,7 @@
 //! state, alarms). The same code runs in the firmware, the simulator and unit tests.
 
 use crate::events::{Event, EventKind, EventLog};
-use crate::geometry::{self, Vec3, ZERO3, clampf, flat};
+use crate::geometry::{self, Vec2, Vec3, ZERO2, ZERO3, clampf, flat};
 use crate::margin::MarginMonitor;
 
 /// How long the margin must stay at `Breach` before the breach failsafe acts, s: longer than a
@@ -24,7 +24,7 @@ use crate::reference::{Phase, RefPoint, Reference};
 use crate::replan;
 use crate::route::RoutePlanner;
 use crate::separation;
-use crate::tracker::Tracker;
+use crate::tracker::{Tracker, WindObserver};
 
 mod clock;
 mod estimate;
@@ -88,7 +88,12 @@ pub struct Autopilot {
     hold: Option<(Vec3, f32)>,
     /// Entry angle of the fixed-wing hold circle.
     hold_angle: f32,
-    /// A `Resume` was commanded and waits for the hold circle to face along the leg.
+    /// Direction of the fixed-wing hold circle: +1 anticlockwise, −1 clockwise.
+    hold_dir: f32,
+    /// Unit direction of the leg the hold left (zero where there is none): a fixed-wing
+    /// resumes when its ground track points along it.
+    hold_leg: Vec2,
+    /// A `Resume` was commanded and waits for the ground track to point along the leg.
     resume_pending: bool,
     fallback: FallbackCause,
     /// Mission time since which no conflict has been predicted (while in conflict fallback).
@@ -118,6 +123,8 @@ pub struct Autopilot {
     est: (Vec3, Vec3),
     /// The last velocity setpoint sent.
     u_last: Vec3,
+    /// The onboard wind estimate, fed forward by the tracker.
+    wind: WindObserver,
     last_t: f32,
     /// The mission clock guard.
     clock: ClockGuard,
@@ -150,6 +157,7 @@ impl Autopilot {
                 kd: 0.0,
                 feed_forward: false,
                 limit: 0.0,
+                min_speed: 0.0,
             },
             margin: MarginMonitor::new(),
             planner: RoutePlanner::new(),
@@ -157,6 +165,8 @@ impl Autopilot {
             time_offset: 0.0,
             hold: None,
             hold_angle: 0.0,
+            hold_dir: 1.0,
+            hold_leg: ZERO2,
             resume_pending: false,
             fallback: FallbackCause::Off,
             clear_since: None,
@@ -173,6 +183,7 @@ impl Autopilot {
             started_at: None,
             est: (ZERO3, ZERO3),
             u_last: ZERO3,
+            wind: WindObserver::new(),
             last_t: 0.0,
             clock: ClockGuard::new(),
             lost: 0,
@@ -232,6 +243,7 @@ impl Autopilot {
         self.link_lost = false;
         self.started_at = None;
         self.u_last = ZERO3;
+        self.wind = WindObserver::new();
         self.lost = 0;
         if self.mission.launch == LaunchDirection::Reversed {
             replan::reverse(&mut self.mission.route);
@@ -276,6 +288,11 @@ impl Autopilot {
         self.events.pop()
     }
 
+    /// The onboard wind estimate, m/s (horizontal).
+    pub fn wind_estimate(&self) -> Vec3 {
+        self.wind.wind()
+    }
+
     /// Bitmask of vehicles reported lost.
     pub fn lost_vehicles(&self) -> u16 {
         self.lost
@@ -315,6 +332,11 @@ impl Autopilot {
         let (pos, vel) = self.estimate(input);
         alarms.lost_link = self.link_lost;
         alarms.fix_rejected = input.fresh && self.gate.rejecting;
+        // The wind estimate learns from accepted fixes in flight only.
+        if input.fresh && !self.gate.rejecting && self.state != FlightState::PreFlight {
+            let profile = self.mission.profile;
+            self.wind.update(&self.u_last, &vel, &profile);
+        }
 
         // 2. Commands.
         if let Some(c) = input.command {
@@ -456,7 +478,9 @@ impl Autopilot {
         // 8. Tracker.
         let velocity_setpoint = match self.state {
             FlightState::PreFlight | FlightState::Rejected => ZERO3,
-            _ => self.tracker.command(&r.pos, &r.vel, &pos, &vel),
+            _ => self
+                .tracker
+                .command_in_wind(&r.pos, &r.vel, &pos, &vel, &self.wind.wind()),
         };
         self.u_last = velocity_setpoint;
         StepOutput {
@@ -498,8 +522,13 @@ impl Autopilot {
                 .reference
                 .at(&self.mission.route, self.hold_route_time())
                 .phase;
-            let (pos, vel) =
-                hold::hold_pattern(&self.mission.profile, &p, self.hold_angle, t - since);
+            let (pos, vel) = hold::hold_pattern(
+                &self.mission.profile,
+                &p,
+                &self.est.0,
+                (self.hold_angle, self.hold_dir),
+                t - since,
+            );
             return RefPoint {
                 pos,
                 vel,

@@ -70,7 +70,7 @@ fn demo_into(dir: &Path, out: &output::OutputDir, t0: Instant) -> anyhow::Result
     let mut files = p.files(&summary);
 
     let t_sim = Instant::now();
-    let world = fly::world(&p.obstacles_enu).map_err(anyhow::Error::msg)?;
+    let world = fly::world(&p.obstacles_enu)?;
     let verdict = fly::fly(
         p.blobs.clone(),
         &world,
@@ -83,8 +83,7 @@ fn demo_into(dir: &Path, out: &output::OutputDir, t0: Instant) -> anyhow::Result
             e_map_m: p.budget.e_map_m,
             separation_m: p.onboard_separation_m,
         },
-    )
-    .map_err(anyhow::Error::msg)?;
+    )?;
     let sim_s = t_sim.elapsed().as_secs_f64();
     files.push((
         "simulation.json".into(),

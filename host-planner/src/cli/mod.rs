@@ -3,11 +3,14 @@
 use clap::{Parser, Subcommand};
 
 mod demo;
+mod gen_city;
 mod inspect;
 mod plan;
+mod progress_bar;
 mod roadmap;
 mod simulate;
 mod tsp;
+mod values;
 
 /// Plan, check and simulate collision-free UAV surveillance missions.
 #[derive(Debug, Parser)]
@@ -31,6 +34,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Print what a mission blob holds.
     Inspect(inspect::Args),
+    /// Write the generated city map of a seed as GeoJSON (for `sortie plan --map`).
+    GenCity(gen_city::Args),
 }
 
 /// Runs the chosen subcommand.
@@ -42,5 +47,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Demo(a) => demo::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Inspect(a) => inspect::run(a),
+        Command::GenCity(a) => gen_city::run(a),
     }
 }

@@ -46,7 +46,7 @@ pub struct Args {
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Base as LON,LAT (default: the roadmap node nearest the mission area's centre).
-    #[arg(long, value_parser = parse_lonlat, allow_hyphen_values = true)]
+    #[arg(long, value_parser = super::values::lonlat, allow_hyphen_values = true)]
     pub base: Option<LonLat>,
     /// Targets: GeoJSON points or `lon,lat` lines (default: every roadmap node).
     #[arg(long)]
@@ -67,7 +67,7 @@ pub struct Args {
     pub allow_conflicts: bool,
     /// Largest width or height of the mission area, km (default: the configuration's
     /// `[roadmap] max_extent_km`, 20).
-    #[arg(long, value_name = "KM", value_parser = parse_extent_km)]
+    #[arg(long, value_name = "KM", value_parser = super::values::extent_km)]
     pub max_extent_km: Option<f64>,
     /// In a non-calm `--wind`, the plan is flown this many times (seeded, GPS CEP 2 m) before it
     /// is issued, and refused unless every flight is collision-free, separated and complete
@@ -83,14 +83,6 @@ pub struct Args {
     pub force: bool,
 }
 
-/// Parses `--max-extent-km`: a positive number of kilometres.
-pub fn parse_extent_km(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a positive number of km")),
-    }
-}
-
 /// Prints the map's repairs and refusals on stderr (all of them are in `report.json`).
 pub fn print_map_warnings(map: &std::path::Path, warnings: &[sortie_planner::map::MapWarning]) {
     const SHOWN: usize = 20;
@@ -103,25 +95,6 @@ pub fn print_map_warnings(map: &std::path::Path, warnings: &[sortie_planner::map
             map.display(),
             warnings.len() - SHOWN
         );
-    }
-}
-
-/// Parses `LON,LAT`.
-pub fn parse_lonlat(s: &str) -> Result<LonLat, String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    match parts.as_slice() {
-        [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
-            (Ok(lon), Ok(lat))
-                if lon.is_finite()
-                    && lat.is_finite()
-                    && lon.abs() <= 180.0
-                    && lat.abs() <= 90.0 =>
-            {
-                Ok(LonLat::new(lon, lat))
-            }
-            _ => Err(format!("`{s}` is not LON,LAT in degrees")),
-        },
-        _ => Err(format!("`{s}` is not LON,LAT")),
     }
 }
 
@@ -169,16 +142,11 @@ fn plan_into(args: &Args, out_dir: &output::OutputDir) -> anyhow::Result<()> {
     print_map_warnings(&args.map, &inputs.map.warnings);
     let p = match plan::compute(&inputs, &StderrProgress) {
         Ok(p) => p,
-        Err(PlanError::Conflicts {
-            count,
-            first,
-            report,
-        }) => {
-            eprint!("{}", plan::report::summary(&report, "(nothing written)"));
-            anyhow::bail!(
-                "{count} unresolved conflict(s), first: vehicle {first}; no blob written \
-                 (use --allow-conflicts to write them anyway)"
-            );
+        Err(e @ PlanError::Conflicts { .. }) => {
+            if let PlanError::Conflicts { report, .. } = &e {
+                eprint!("{}", plan::report::summary(report, "(nothing written)"));
+            }
+            return Err(e.into());
         }
         Err(e) => return Err(e).with_context(|| format!("planning over {}", args.map.display())),
     };

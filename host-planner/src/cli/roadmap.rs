@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Mission area as W,S,E,N in degrees (default: obstacles' bounding box + margin).
-    #[arg(long, value_parser = parse_area, allow_hyphen_values = true)]
+    #[arg(long, value_parser = super::values::area, allow_hyphen_values = true)]
     area: Option<[f64; 4]>,
     /// Keep every connected component, not only the largest.
     #[arg(long)]
@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long)]
     profile: Option<String>,
     /// Mean wind for the travel times as `SPEED,FROM_DEG` (m/s; degrees clockwise from north).
-    #[arg(long, requires = "profile", value_parser = parse_wind)]
+    #[arg(long, requires = "profile")]
     wind: Option<sortie_planner::timing::Wind>,
     /// Target points (GeoJSON points, or `lon,lat` lines) instead of every roadmap node.
     #[arg(long, requires = "profile")]
@@ -43,7 +43,7 @@ pub struct Args {
     objective: sortie_planner::paths::Objective,
     /// Largest width or height of the mission area, km (default: the configuration's
     /// `[roadmap] max_extent_km`, 20).
-    #[arg(long, value_name = "KM", value_parser = super::plan::parse_extent_km)]
+    #[arg(long, value_name = "KM", value_parser = super::values::extent_km)]
     max_extent_km: Option<f64>,
     /// Output folder (created and marked; an existing one must be empty or an earlier
     /// roadmap's).
@@ -53,19 +53,6 @@ pub struct Args {
     /// written; nothing else there is touched).
     #[arg(long)]
     force: bool,
-}
-
-fn parse_area(s: &str) -> Result<[f64; 4], String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("expected W,S,E,N numbers: {e}"))?;
-    <[f64; 4]>::try_from(v).map_err(|v| format!("expected 4 numbers W,S,E,N, got {}", v.len()))
-}
-
-fn parse_wind(s: &str) -> Result<sortie_planner::timing::Wind, String> {
-    s.parse()
 }
 
 /// Files this command writes.

@@ -33,7 +33,7 @@ pub struct Args {
     #[arg(required = true, value_name = "BLOB|DIR")]
     blobs: Vec<PathBuf>,
     /// Plan-directory mode: number of seeded runs, in parallel (at least 1).
-    #[arg(long, default_value_t = 20, value_parser = parse_runs)]
+    #[arg(long, default_value_t = 20, value_parser = super::values::runs)]
     runs: u64,
     /// Seed of every random stream (GPS error, gust sides, turbulence).
     #[arg(long, default_value_t = 0)]
@@ -74,14 +74,6 @@ pub struct Args {
     /// from another plan.
     #[arg(long)]
     partial: bool,
-}
-
-fn parse_runs(s: &str) -> Result<u64, String> {
-    match s.trim().parse::<u64>() {
-        Ok(0) => Err("0 runs: fly at least one".into()),
-        Ok(n) => Ok(n),
-        Err(_) => Err(format!("`{s}` is not a whole number of runs")),
-    }
 }
 
 /// Refuses a trace target that cannot or must not be written, before any work is done.
@@ -332,7 +324,7 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
     for note in &d.unchecked {
         eprintln!("note: {}: {note}", dir.display());
     }
-    let world = fly::world(&d.obstacles_enu).map_err(anyhow::Error::msg)?;
+    let world = fly::world(&d.obstacles_enu)?;
     // The steady wind: `--wind`, else the wind the plan was made for (report.json), else calm.
     let (steady_wind, wind_from) = match (args.wind, d.wind) {
         (Some(w), _) => (
@@ -342,7 +334,7 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
         (None, Some(w)) if !w.is_calm() => (fly::steady_wind(&w), format!("{w} (the plan's)")),
         _ => ([0.0; 3], "calm".to_string()),
     };
-    let fleet = fly::fleet(d.blobs).map_err(anyhow::Error::msg)?;
+    let fleet = fly::fleet(d.blobs)?;
     let trace = args
         .trace
         .as_ref()
@@ -362,8 +354,7 @@ fn simulate_dir(args: &Args) -> anyhow::Result<()> {
     let secs = t0.elapsed().as_secs_f64();
     // The trace is written before the verdict: it matters most when a run went wrong.
     if let Some(path) = &args.trace {
-        let runs = fly::trace_runs(&fleet, &world, options, args.trace_runs, args.trace_every)
-            .map_err(anyhow::Error::msg)?;
+        let runs = fly::trace_runs(&fleet, &world, options, args.trace_runs, args.trace_every)?;
         let frames = vec![d.frame; fleet.len()];
         let ctx = TraceContext {
             frames: &frames,

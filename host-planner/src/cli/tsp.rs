@@ -10,6 +10,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+
+use super::{progress_bar, values};
 use sortie_planner::tours::{self, MinMaxOptions, Shape, TspOptions};
 
 /// Arguments of `sortie tsp`.
@@ -21,7 +23,7 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     vehicles: usize,
     /// Time limit in seconds (at most one day).
-    #[arg(long, default_value_t = 10.0, value_parser = parse_time_limit)]
+    #[arg(long, default_value_t = 10.0, value_parser = values::time_limit)]
     time_limit: f64,
     /// Random seed (same seed, same tours).
     #[arg(long, default_value_t = 0)]
@@ -29,19 +31,6 @@ pub struct Args {
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
-}
-
-/// The longest `--time-limit`, s (a day: the solvers' budgets are iteration counts; the wall
-/// clock is only a safety net).
-const MAX_TIME_LIMIT_S: f64 = 86_400.0;
-
-fn parse_time_limit(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(t) if t.is_finite() && (0.0..=MAX_TIME_LIMIT_S).contains(&t) => Ok(t),
-        _ => Err(format!(
-            "`{s}` is not a number of seconds in [0, {MAX_TIME_LIMIT_S}]"
-        )),
-    }
 }
 
 /// Runs `sortie tsp`.
@@ -52,7 +41,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         anyhow::bail!("--vehicles must be at least 1");
     }
     let time_limit = Duration::from_secs_f64(args.time_limit);
-    let progress = !args.json;
+    // The bar is drawn only for a person reading the terminal, not under --json.
+    let bar = |template: &'static str| {
+        if args.json {
+            tours::silent()
+        } else {
+            progress_bar::Bar::sink(template)
+        }
+    };
     let started = Instant::now();
     let one = |v: usize| v + 1;
     let mut out = std::io::stdout().lock();
@@ -62,7 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             shape: Shape::Closed { depot: 0 },
             time_limit,
             seed: args.seed,
-            progress,
+            progress: bar("{spinner} tsp [{bar:30}] {elapsed}/{msg}"),
             ..TspOptions::default()
         };
         let tour = tours::solve_tsp(&m, &opts)?;
@@ -90,7 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let opts = MinMaxOptions {
             time_limit,
             seed: args.seed,
-            progress,
+            progress: bar("{spinner} min-max [{bar:30}] {elapsed} {msg}"),
             ..MinMaxOptions::default()
         };
         let depots = vec![0; args.vehicles];

@@ -289,9 +289,12 @@ mod tests {
         assert!(
             crate::map::osm::read_xml("<html/>")
                 .unwrap_err()
+                .to_string()
                 .contains("no <osm>")
         );
-        let e = crate::map::osm::read_xml(r#"<osm><node id="1" lon="3"/></osm>"#).unwrap_err();
+        let e = crate::map::osm::read_xml(r#"<osm><node id="1" lon="3"/></osm>"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("node lat"), "{e}");
     }
 

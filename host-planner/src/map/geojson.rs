@@ -4,13 +4,91 @@
 use super::{MapWarning, RawFeature, RawPolygon};
 use serde_json::{Map, Value};
 
-/// Parses GeoJSON text into raw lon/lat polygons. `Err` is a message naming what is wrong.
-pub(crate) fn read(text: &str) -> Result<(Vec<RawFeature>, Vec<MapWarning>), String> {
-    let root: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+/// Why GeoJSON text could not be read; the message names the feature (its id, or `#index`).
+#[derive(Debug, thiserror::Error)]
+pub enum GeoJsonError {
+    /// The text is not JSON.
+    #[error("not JSON")]
+    NotJson(#[source] serde_json::Error),
+    /// The top-level value has no `type`.
+    #[error("not GeoJSON: the top-level object has no \"type\"")]
+    NoType,
+    /// A FeatureCollection without its `features`.
+    #[error("FeatureCollection without a \"features\" array")]
+    NoFeatures,
+    /// A member of `features` is not a Feature.
+    #[error("feature {index}: \"type\" is not \"Feature\"")]
+    NotAFeature {
+        /// Its index in `features`.
+        index: usize,
+    },
+    /// A geometry without `type`.
+    #[error("feature {id}: geometry without \"type\"")]
+    GeometryWithoutType {
+        /// The feature.
+        id: String,
+    },
+    /// A geometry without `coordinates`.
+    #[error("feature {id}: {kind} without \"coordinates\"")]
+    NoCoordinates {
+        /// The feature.
+        id: String,
+        /// The geometry type.
+        kind: String,
+    },
+    /// A MultiPolygon whose coordinates are not an array.
+    #[error("feature {id}: MultiPolygon coordinates not an array")]
+    MultiPolygonNotArray {
+        /// The feature.
+        id: String,
+    },
+    /// A GeometryCollection without `geometries`.
+    #[error("feature {id}: GeometryCollection without geometries")]
+    NoGeometries {
+        /// The feature.
+        id: String,
+    },
+    /// A geometry type GeoJSON does not define.
+    #[error("feature {id}: unknown geometry type \"{kind}\"")]
+    UnknownGeometry {
+        /// The feature.
+        id: String,
+        /// The type given.
+        kind: String,
+    },
+    /// Polygon coordinates that are not an array of rings.
+    #[error("feature {id}: polygon coordinates not an array of rings")]
+    RingsNotArray {
+        /// The feature.
+        id: String,
+    },
+    /// A ring that is not an array.
+    #[error("feature {id}: ring {ring} is not an array")]
+    RingNotArray {
+        /// The feature.
+        id: String,
+        /// The ring (0: the exterior).
+        ring: usize,
+    },
+    /// A position that is not a finite `[lon, lat]` with |lat| ≤ 90.
+    #[error("feature {id}: ring {ring} position {position} is not a [lon, lat] pair in range")]
+    BadPosition {
+        /// The feature.
+        id: String,
+        /// The ring (0: the exterior).
+        ring: usize,
+        /// The position in the ring.
+        position: usize,
+    },
+}
+
+/// Parses GeoJSON text into raw lon/lat polygons.
+pub(crate) fn read(text: &str) -> Result<(Vec<RawFeature>, Vec<MapWarning>), GeoJsonError> {
+    let root: Value = serde_json::from_str(text).map_err(GeoJsonError::NotJson)?;
     let kind = root
         .get("type")
         .and_then(Value::as_str)
-        .ok_or("not GeoJSON: the top-level object has no \"type\"")?;
+        .ok_or(GeoJsonError::NoType)?;
     let mut out = Vec::new();
     let mut warnings = Vec::new();
     match kind {
@@ -18,7 +96,7 @@ pub(crate) fn read(text: &str) -> Result<(Vec<RawFeature>, Vec<MapWarning>), Str
             let features = root
                 .get("features")
                 .and_then(Value::as_array)
-                .ok_or("FeatureCollection without a \"features\" array")?;
+                .ok_or(GeoJsonError::NoFeatures)?;
             for (i, f) in features.iter().enumerate() {
                 feature(f, i, &mut out, &mut warnings)?;
             }
@@ -59,9 +137,9 @@ fn feature(
     index: usize,
     out: &mut Vec<RawFeature>,
     warnings: &mut Vec<MapWarning>,
-) -> Result<(), String> {
+) -> Result<(), GeoJsonError> {
     if f.get("type").and_then(Value::as_str) != Some("Feature") {
-        return Err(format!("feature {index}: \"type\" is not \"Feature\""));
+        return Err(GeoJsonError::NotAFeature { index });
     }
     let id = feature_id(f, index);
     let properties = match f.get("properties") {
@@ -88,21 +166,24 @@ fn geometry(
     id: &str,
     polys: &mut Vec<RawPolygon>,
     warnings: &mut Vec<MapWarning>,
-) -> Result<(), String> {
+) -> Result<(), GeoJsonError> {
     let kind = g
         .get("type")
         .and_then(Value::as_str)
-        .ok_or_else(|| format!("feature {id}: geometry without \"type\""))?;
+        .ok_or_else(|| GeoJsonError::GeometryWithoutType { id: id.to_string() })?;
     let coords = || {
         g.get("coordinates")
-            .ok_or_else(|| format!("feature {id}: {kind} without \"coordinates\""))
+            .ok_or_else(|| GeoJsonError::NoCoordinates {
+                id: id.to_string(),
+                kind: kind.to_string(),
+            })
     };
     match kind {
         "Polygon" => polys.push(polygon(coords()?, id)?),
         "MultiPolygon" => {
             let parts = coords()?
                 .as_array()
-                .ok_or_else(|| format!("feature {id}: MultiPolygon coordinates not an array"))?;
+                .ok_or_else(|| GeoJsonError::MultiPolygonNotArray { id: id.to_string() })?;
             for p in parts {
                 polys.push(polygon(p, id)?);
             }
@@ -111,7 +192,7 @@ fn geometry(
             let parts = g
                 .get("geometries")
                 .and_then(Value::as_array)
-                .ok_or_else(|| format!("feature {id}: GeometryCollection without geometries"))?;
+                .ok_or_else(|| GeoJsonError::NoGeometries { id: id.to_string() })?;
             for p in parts {
                 geometry(p, id, polys, warnings)?;
             }
@@ -119,20 +200,26 @@ fn geometry(
         "Point" | "MultiPoint" | "LineString" | "MultiLineString" => warnings.push(
             MapWarning::new(id, format!("{kind} is not an area obstacle: skipped")),
         ),
-        other => return Err(format!("feature {id}: unknown geometry type \"{other}\"")),
+        other => {
+            return Err(GeoJsonError::UnknownGeometry {
+                id: id.to_string(),
+                kind: other.to_string(),
+            });
+        }
     }
     Ok(())
 }
 
-fn polygon(v: &Value, id: &str) -> Result<RawPolygon, String> {
+fn polygon(v: &Value, id: &str) -> Result<RawPolygon, GeoJsonError> {
     let rings = v
         .as_array()
-        .ok_or_else(|| format!("feature {id}: polygon coordinates not an array of rings"))?;
+        .ok_or_else(|| GeoJsonError::RingsNotArray { id: id.to_string() })?;
     let mut parsed = Vec::with_capacity(rings.len());
     for (k, r) in rings.iter().enumerate() {
-        let pts = r
-            .as_array()
-            .ok_or_else(|| format!("feature {id}: ring {k} is not an array"))?;
+        let pts = r.as_array().ok_or_else(|| GeoJsonError::RingNotArray {
+            id: id.to_string(),
+            ring: k,
+        })?;
         let mut ring = Vec::with_capacity(pts.len());
         for (j, p) in pts.iter().enumerate() {
             let xy = p.as_array().filter(|a| a.len() >= 2);
@@ -145,9 +232,11 @@ fn polygon(v: &Value, id: &str) -> Result<RawPolygon, String> {
                     ring.push([lon, lat])
                 }
                 _ => {
-                    return Err(format!(
-                        "feature {id}: ring {k} position {j} is not a [lon, lat] pair in range"
-                    ));
+                    return Err(GeoJsonError::BadPosition {
+                        id: id.to_string(),
+                        ring: k,
+                        position: j,
+                    });
                 }
             }
         }
@@ -187,11 +276,19 @@ mod tests {
 
     #[test]
     fn bad_structure_is_located() {
-        assert!(read("[1,2]").unwrap_err().contains("not GeoJSON"));
-        let e = read(r#"{"type":"FeatureCollection","features":[{"type":"Feature","id":3,"geometry":{"type":"Polygon","coordinates":[[[0,0],[1]]]}}]}"#).unwrap_err();
+        assert!(
+            read("[1,2]")
+                .unwrap_err()
+                .to_string()
+                .contains("not GeoJSON")
+        );
+        let e = read(r#"{"type":"FeatureCollection","features":[{"type":"Feature","id":3,"geometry":{"type":"Polygon","coordinates":[[[0,0],[1]]]}}]}"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("feature 3") && e.contains("position 1"), "{e}");
-        let e =
-            read(r#"{"type":"Feature","geometry":{"type":"Blob","coordinates":[]}}"#).unwrap_err();
+        let e = read(r#"{"type":"Feature","geometry":{"type":"Blob","coordinates":[]}}"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("unknown geometry type"), "{e}");
     }
 }

@@ -6,17 +6,25 @@
 //! refused with its id (also a warning: a refused feature has no usable geometry).
 
 mod assemble;
+pub mod citygen;
 mod frame;
 mod geojson;
 mod osm;
 pub(crate) mod repair;
 
 pub use frame::Frame;
+pub use geojson::GeoJsonError;
+pub use osm::OsmError;
 
 use geo::Polygon;
 use serde_json::{Map, Value};
 use std::fmt;
 use std::path::{Path, PathBuf};
+
+/// The attribution the OpenStreetMap licence asks for, written on every output made from OSM
+/// data (the plan's exports and the roadmap's GeoJSON).
+pub const OSM_ATTRIBUTION: &str = "© OpenStreetMap contributors. Data available under the Open \
+     Database License (ODbL) 1.0, https://www.openstreetmap.org/copyright";
 
 /// Default margin added around the obstacles' bounding box to make the mission area, metres.
 pub const DEFAULT_AREA_MARGIN_M: f64 = 40.0;
@@ -94,12 +102,12 @@ pub enum MapError {
         path: PathBuf,
     },
     /// The content does not parse as the format its extension says.
-    #[error("map {path}: {message}")]
+    #[error("map {path}")]
     Parse {
         /// The file.
         path: PathBuf,
         /// What is wrong and where.
-        message: String,
+        source: FormatError,
     },
     /// No usable polygon obstacle in the file (or in the given area).
     #[error("map {path}: no polygon obstacles{detail}")]
@@ -150,6 +158,20 @@ pub enum MapError {
     },
 }
 
+/// What is wrong inside a map file, by format.
+#[derive(Debug, thiserror::Error)]
+pub enum FormatError {
+    /// A text format that is not UTF-8.
+    #[error("not UTF-8 text (invalid byte at offset {0})")]
+    NotUtf8(usize),
+    /// GeoJSON.
+    #[error(transparent)]
+    GeoJson(#[from] GeoJsonError),
+    /// OpenStreetMap XML or PBF.
+    #[error(transparent)]
+    Osm(#[from] OsmError),
+}
+
 /// Raw lon/lat polygon as read: exterior ring and holes, possibly unclosed or invalid.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct RawPolygon {
@@ -198,9 +220,9 @@ pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<MapData, MapError> {
         .file_name()
         .map(|n| n.to_string_lossy().to_lowercase())
         .unwrap_or_default();
-    let parse_err = |message: String| MapError::Parse {
+    let parse_err = |e: OsmError| MapError::Parse {
         path: path.to_path_buf(),
-        message,
+        source: e.into(),
     };
     let read_bytes = || {
         std::fs::read(path).map_err(|source| MapError::Read {
@@ -241,10 +263,7 @@ pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<MapData, MapError> {
 fn utf8<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a str, MapError> {
     std::str::from_utf8(bytes).map_err(|e| MapError::Parse {
         path: path.to_path_buf(),
-        message: format!(
-            "not UTF-8 text (invalid byte at offset {})",
-            e.valid_up_to()
-        ),
+        source: FormatError::NotUtf8(e.valid_up_to()),
     })
 }
 
@@ -256,11 +275,10 @@ pub fn parse_geojson_bytes(
     path: &Path,
     opts: &LoadOptions,
 ) -> Result<MapData, MapError> {
-    let (features, warnings) =
-        geojson::read(utf8(bytes, path)?).map_err(|message| MapError::Parse {
-            path: path.to_path_buf(),
-            message,
-        })?;
+    let (features, warnings) = geojson::read(utf8(bytes, path)?).map_err(|e| MapError::Parse {
+        path: path.to_path_buf(),
+        source: e.into(),
+    })?;
     from_features(path, features, warnings, opts)
 }
 
@@ -272,9 +290,25 @@ pub fn parse_osm_xml_bytes(
     path: &Path,
     opts: &LoadOptions,
 ) -> Result<MapData, MapError> {
-    let osm = osm::read_xml(utf8(bytes, path)?).map_err(|message| MapError::Parse {
+    let osm = osm::read_xml(utf8(bytes, path)?).map_err(|e| MapError::Parse {
         path: path.to_path_buf(),
-        message,
+        source: e.into(),
+    })?;
+    let (features, warnings) = assemble::buildings(&osm);
+    from_features(path, features, warnings, opts)
+}
+
+/// Parses an OpenStreetMap PBF map from memory (what [`load_with`] does for `.osm.pbf` files,
+/// which it streams from disk instead); `path` only names the source in errors. Like
+/// [`parse_geojson_bytes`], a fuzzing entry point.
+pub fn parse_osm_pbf_bytes(
+    bytes: &[u8],
+    path: &Path,
+    opts: &LoadOptions,
+) -> Result<MapData, MapError> {
+    let osm = osm::read_pbf_bytes(bytes).map_err(|e| MapError::Parse {
+        path: path.to_path_buf(),
+        source: e.into(),
     })?;
     let (features, warnings) = assemble::buildings(&osm);
     from_features(path, features, warnings, opts)
@@ -461,8 +495,12 @@ fn check_coordinates(path: &Path, features: &[RawFeature]) -> Result<(), MapErro
     Ok(())
 }
 
-/// The lon/lat bounding box `[W, S, E, N]` of the features' outer rings and the ids of the
+/// The lon/lat bounding box `[W, S, E, N]` of every vertex of the features and the ids of the
 /// features that reach its west, south, east and north edges; `None` without a vertex.
+///
+/// Inner rings count too: a hole drawn outside its outer ring is filled by the non-zero repair
+/// (see [`repair::clean`]), so a hole vertex far away (a typo) would otherwise make an obstacle
+/// reaching past the extent limit that this box is checked against.
 fn data_bbox(features: &[RawFeature]) -> Option<([f64; 4], [String; 4])> {
     let mut b = [
         f64::INFINITY,
@@ -472,7 +510,11 @@ fn data_bbox(features: &[RawFeature]) -> Option<([f64; 4], [String; 4])> {
     ];
     let mut ids: [&str; 4] = [""; 4];
     for f in features {
-        for p in f.polygons.iter().flat_map(|p| &p.exterior) {
+        let rings = f
+            .polygons
+            .iter()
+            .flat_map(|p| std::iter::once(&p.exterior).chain(&p.holes));
+        for p in rings.flatten() {
             let better = [p[0] < b[0], p[1] < b[1], p[0] > b[2], p[1] > b[3]];
             for (k, v) in [p[0], p[1], p[0], p[1]].into_iter().enumerate() {
                 if better[k] {
@@ -625,7 +667,8 @@ mod tests {
         assert_eq!(f.obstacles[0].polygon, m.obstacles[0].polygon);
         assert_eq!(f.area, m.area);
         let e = parse_geojson_bytes(b"{\"type\":\xff}", src, &LoadOptions::default()).unwrap_err();
-        assert!(e.to_string().contains("UTF-8"), "{e}");
+        let chain = crate::error_chain(&e);
+        assert!(chain.contains("UTF-8"), "{chain}");
         for junk in [
             &b""[..],
             b"[",
@@ -635,6 +678,66 @@ mod tests {
         ] {
             assert!(parse_geojson_bytes(junk, src, &LoadOptions::default()).is_err());
             assert!(parse_osm_xml_bytes(junk, src, &LoadOptions::default()).is_err());
+            assert!(parse_osm_pbf_bytes(junk, src, &LoadOptions::default()).is_err());
         }
+    }
+
+    /// Found by the `geojson` fuzz target: a hole with one vertex 140 km west of its building
+    /// was left out of the extent check, and the repair's non-zero union filled it into a
+    /// 143 km obstacle. Every vertex is now checked, so the typo is refused before any work.
+    #[test]
+    fn a_far_hole_vertex_is_refused_by_the_extent_limit() {
+        let text = r#"{"type":"FeatureCollection","features":[{"type":"Feature","id":"hole",
+          "geometry":{"type":"Polygon","coordinates":[[[14.4,50.1],[14.401,50.1],[14.401,50.101],
+          [14.4,50.101],[14.4,50.1]],[[14.4082,50.1002],[14.4004,50.1002],[12.4004,50.1004],
+          [14.4002,50.1002]]]}}]}"#;
+        let e = parse_geojson_bytes(
+            text.as_bytes(),
+            Path::new("<memory>"),
+            &LoadOptions::default(),
+        )
+        .unwrap_err();
+        assert!(matches!(e, MapError::TooLarge { .. }), "{e}");
+        assert!(e.to_string().contains("feature hole"), "{e}");
+        // Without the typo the map loads, within a few hundred metres (the hole's first vertex
+        // still pokes out east of its building and is filled in).
+        let inside = text.replace("12.4004", "14.4004");
+        let m = parse_geojson_bytes(
+            inside.as_bytes(),
+            Path::new("<memory>"),
+            &LoadOptions::default(),
+        )
+        .unwrap();
+        assert!(m.area[2] - m.area[0] < 1000.0, "{:?}", m.area);
+    }
+
+    /// Found by the `osm_pbf` fuzz target: two bytes changed in a raw block of the Leeds
+    /// campus extract give a relation member of type 13, on which osmpbf 0.3.8 panics. The
+    /// reader now refuses the file with an error.
+    #[test]
+    fn an_unknown_relation_member_type_is_an_error_not_a_panic() {
+        let seed = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../fuzz/seeds/osm_pbf/leeds-raw-block3.pbf");
+        let mut bytes = std::fs::read(seed).unwrap();
+        bytes[2388] = 1;
+        bytes[2395] = 13;
+        let e = parse_osm_pbf_bytes(&bytes, Path::new("<memory>"), &LoadOptions::default())
+            .unwrap_err();
+        let chain = crate::error_chain(&e);
+        assert!(chain.contains("malformed"), "{chain}");
+    }
+
+    #[test]
+    fn pbf_bytes_parse_like_the_streamed_file() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/maps/leeds-campus.osm.pbf");
+        let bytes = std::fs::read(&path).unwrap();
+        let m = parse_osm_pbf_bytes(&bytes, &path, &LoadOptions::default()).unwrap();
+        let f = load(&path).unwrap();
+        assert_eq!(m.obstacles, f.obstacles);
+        assert_eq!(m.area, f.area);
+        assert_eq!(m.warnings, f.warnings);
+        // Cut inside a block: a decode error, not a panic or a partial map.
+        let e = parse_osm_pbf_bytes(&bytes[..bytes.len() / 2], &path, &LoadOptions::default());
+        assert!(matches!(e, Err(MapError::Parse { .. })), "{e:?}");
     }
 }

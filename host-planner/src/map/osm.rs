@@ -34,27 +34,82 @@ pub(crate) struct OsmData {
     pub relations: Vec<OsmRelation>,
 }
 
-fn attr(e: &quick_xml::events::BytesStart<'_>, key: &str) -> Result<Option<String>, String> {
+/// Why an OpenStreetMap extract could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum OsmError {
+    /// An attribute is malformed.
+    #[error("bad XML attribute")]
+    Attribute(#[source] quick_xml::events::attributes::AttrError),
+    /// An attribute's value cannot be unescaped. (quick-xml's error shows its own cause, so it is
+    /// part of the message rather than a source.)
+    #[error("bad XML attribute value: {0}")]
+    AttributeValue(quick_xml::Error),
+    /// The XML does not parse (quick-xml's error is part of the message, as above).
+    #[error("XML error at byte {at}: {error}")]
+    Xml {
+        /// Byte offset where the reader stopped.
+        at: u64,
+        /// What the XML reader found.
+        error: quick_xml::Error,
+    },
+    /// An element lacks an attribute it needs.
+    #[error("byte {at}: <{what}> lacks a required attribute")]
+    MissingAttribute {
+        /// Byte offset of the element.
+        at: u64,
+        /// The element and attribute, e.g. `node lat`.
+        what: &'static str,
+    },
+    /// A numeric attribute does not parse.
+    #[error("byte {at}: <{what}> has a malformed number \"{value}\"")]
+    BadNumber {
+        /// Byte offset of the element.
+        at: u64,
+        /// The element and attribute, e.g. `node lat`.
+        what: &'static str,
+        /// The value given.
+        value: String,
+    },
+    /// The text has no `<osm>` element.
+    #[error("not OSM XML: no <osm> element")]
+    NotOsm,
+    /// The PBF file cannot be opened.
+    #[error("cannot open PBF")]
+    OpenPbf(#[source] osmpbf::Error),
+    /// The PBF file does not decode.
+    #[error("bad PBF")]
+    BadPbf(#[source] osmpbf::Error),
+    /// The PBF decoder panicked on malformed data (osmpbf 0.3.8 unwraps a relation member type
+    /// outside node/way/relation); the panic is caught so a bad file is an error, not a crash.
+    #[error("bad PBF: the decoder failed on malformed data ({0})")]
+    PbfDecoderPanic(String),
+}
+
+fn attr(e: &quick_xml::events::BytesStart<'_>, key: &str) -> Result<Option<String>, OsmError> {
     for a in e.attributes() {
-        let a = a.map_err(|err| format!("bad XML attribute: {err}"))?;
+        let a = a.map_err(OsmError::Attribute)?;
         if a.key.as_ref() == key {
             let v = a
                 .normalized_value(quick_xml::XmlVersion::Implicit1_0)
-                .map_err(|err| format!("bad XML attribute value: {err}"))?;
+                .map_err(OsmError::AttributeValue)?;
             return Ok(Some(v.into_owned()));
         }
     }
     Ok(None)
 }
 
-fn num<T: std::str::FromStr>(v: Option<String>, what: &str, at: u64) -> Result<T, String> {
-    let s = v.ok_or_else(|| format!("byte {at}: <{what}> lacks a required attribute"))?;
+fn num<T: std::str::FromStr>(
+    v: Option<String>,
+    what: &'static str,
+    at: u64,
+) -> Result<T, OsmError> {
+    let s = v.ok_or(OsmError::MissingAttribute { at, what })?;
     s.parse()
-        .map_err(|_| format!("byte {at}: <{what}> has a malformed number \"{s}\""))
+        .map_err(|_| OsmError::BadNumber { at, what, value: s })
 }
 
 /// Parses OSM XML text.
-pub(crate) fn read_xml(text: &str) -> Result<OsmData, String> {
+pub(crate) fn read_xml(text: &str) -> Result<OsmData, OsmError> {
     use quick_xml::events::Event;
     let mut reader = quick_xml::Reader::from_str(text);
     let mut data = OsmData::default();
@@ -71,7 +126,7 @@ pub(crate) fn read_xml(text: &str) -> Result<OsmData, String> {
         let at = reader.buffer_position();
         let ev = reader
             .read_event()
-            .map_err(|e| format!("XML error at byte {at}: {e}"))?;
+            .map_err(|error| OsmError::Xml { at, error })?;
         match ev {
             Event::Eof => break,
             Event::Start(ref e) | Event::Empty(ref e) => {
@@ -153,15 +208,42 @@ pub(crate) fn read_xml(text: &str) -> Result<OsmData, String> {
         }
     }
     if !saw_osm {
-        return Err("not OSM XML: no <osm> element".into());
+        return Err(OsmError::NotOsm);
     }
     Ok(data)
 }
 
-/// Reads an OSM PBF file.
-pub(crate) fn read_pbf(path: &Path) -> Result<OsmData, String> {
-    use osmpbf::{Element, ElementReader, RelMemberType};
-    let reader = ElementReader::from_path(path).map_err(|e| format!("cannot open PBF: {e}"))?;
+/// Reads an OSM PBF file (streamed from disk: an extract can be far larger than its buildings).
+pub(crate) fn read_pbf(path: &Path) -> Result<OsmData, OsmError> {
+    read_pbf_from(osmpbf::ElementReader::from_path(path).map_err(OsmError::OpenPbf)?)
+}
+
+/// Reads OSM PBF data held in memory (the fuzzing entry point, and any caller that already has
+/// the bytes); decodes exactly as [`read_pbf`] does.
+pub(crate) fn read_pbf_bytes(bytes: &[u8]) -> Result<OsmData, OsmError> {
+    read_pbf_from(osmpbf::ElementReader::new(bytes))
+}
+
+fn read_pbf_from<R: std::io::Read + Send>(
+    reader: osmpbf::ElementReader<R>,
+) -> Result<OsmData, OsmError> {
+    // osmpbf panics instead of failing on some malformed blocks (found by the `osm_pbf` fuzz
+    // target: an unknown relation member type); its state is dropped with the data either way.
+    let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| decode_pbf(reader)));
+    decoded.unwrap_or_else(|panic| {
+        let why = panic
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| panic.downcast_ref::<&str>().copied())
+            .unwrap_or("panic");
+        Err(OsmError::PbfDecoderPanic(why.to_string()))
+    })
+}
+
+fn decode_pbf<R: std::io::Read + Send>(
+    reader: osmpbf::ElementReader<R>,
+) -> Result<OsmData, OsmError> {
+    use osmpbf::{Element, RelMemberType};
     let mut data = OsmData::default();
     let tags = |it: &mut dyn Iterator<Item = (&str, &str)>| -> BTreeMap<String, String> {
         it.map(|(k, v)| (k.to_string(), v.to_string())).collect()
@@ -199,6 +281,6 @@ pub(crate) fn read_pbf(path: &Path) -> Result<OsmData, String> {
                 });
             }
         })
-        .map_err(|e| format!("bad PBF: {e}"))?;
+        .map_err(OsmError::BadPbf)?;
     Ok(data)
 }

@@ -101,22 +101,33 @@ fn to_polygon(shape: &[Vec<[f64; 2]>]) -> Polygon<f64> {
     Polygon::new(ring(&shape[0]), shape[1..].iter().map(ring).collect())
 }
 
+/// Why a polygon was refused: nothing is left to avoid.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub(crate) enum Refused {
+    /// A coordinate is NaN or infinite.
+    #[error("non-finite coordinate")]
+    NonFinite,
+    /// The outer ring has fewer than three distinct points.
+    #[error("degenerate outer ring ({0} distinct point(s)): nothing to avoid")]
+    DegenerateOuterRing(usize),
+    /// The repaired polygon has no area.
+    #[error("zero area ({0:.2e} m²): nothing to avoid")]
+    ZeroArea(f64),
+}
+
 /// Cleans one polygon (exterior + holes, ENU metres). `Err` says why it was refused.
-pub(crate) fn clean(exterior: &[[f64; 2]], holes: &[Vec<[f64; 2]>]) -> Result<Cleaned, String> {
+pub(crate) fn clean(exterior: &[[f64; 2]], holes: &[Vec<[f64; 2]>]) -> Result<Cleaned, Refused> {
     let mut notes = Vec::new();
     if exterior
         .iter()
         .chain(holes.iter().flatten())
         .any(|p| !(p[0].is_finite() && p[1].is_finite()))
     {
-        return Err("non-finite coordinate".into());
+        return Err(Refused::NonFinite);
     }
     let mut ext = open_ring(exterior, "outer ring", &mut notes);
     if ext.len() < 3 {
-        return Err(format!(
-            "degenerate outer ring ({} distinct point(s)): nothing to avoid",
-            ext.len()
-        ));
+        return Err(Refused::DegenerateOuterRing(ext.len()));
     }
     let mut hs = Vec::new();
     for (k, h) in holes.iter().enumerate() {
@@ -156,7 +167,7 @@ pub(crate) fn clean(exterior: &[[f64; 2]], holes: &[Vec<[f64; 2]>]) -> Result<Cl
     };
     let area: f64 = polygons.iter().map(|p| p.unsigned_area()).sum();
     if polygons.is_empty() || area < DEGENERATE_AREA_M2 {
-        return Err(format!("zero area ({area:.2e} m²): nothing to avoid"));
+        return Err(Refused::ZeroArea(area));
     }
     if area < TINY_AREA_M2 {
         notes.push(format!("tiny obstacle ({area:.4} m²): kept"));

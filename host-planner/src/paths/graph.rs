@@ -12,6 +12,7 @@ use crate::roadmap::{EdgeId, NodeId, Roadmap};
 use crate::timing::{VehicleProfile, Wind};
 
 use super::Objective;
+use super::response::TurnResponse;
 
 /// Sentinel slot: "no predecessor" (the state leaves the source).
 pub(crate) const NO_SLOT: u8 = u8::MAX;
@@ -44,6 +45,14 @@ pub fn required_clearance(profile: &VehicleProfile, alpha: f64) -> f64 {
         return r * (1.0 / (0.5 * alpha).sin() - 1.0);
     }
     crate::budget::et2(alpha, profile.vmin, profile.vmax, profile.amax)
+}
+
+/// Turns sharper than this (`α` below it, a heading change above 135°) are flown as a loop by
+/// the schedules (`schedule::insert_uturn_loops`), so only the road width `et2` checks them.
+pub const LOOP_MAX_ALPHA: f64 = std::f64::consts::FRAC_PI_4;
+
+fn neg(d: [f64; 2]) -> [f64; 2] {
+    [-d[0], -d[1]]
 }
 
 /// Penalties of one slow-down to `vmin` relative to cruising at `vmax`.
@@ -153,10 +162,70 @@ pub(crate) struct StateGraph {
     pub bucket_width: f32,
     /// Largest transition cost.
     pub max_step: f32,
-    /// Number of turns refused by the road width.
+    /// Number of turns refused by the road width or by the flown response
+    /// ([`super::response`]).
     pub refused_turns: usize,
     /// Number of directed edges the wind makes unflyable.
     pub unflyable_edges: usize,
+}
+
+/// Why a roadmap cannot be turned into a state graph.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum GraphError {
+    /// A node has more incident edges than a `u8` slot can number.
+    #[error("node {node} has {edges} incident edges (at most 254 supported)")]
+    TooManyIncidentEdges {
+        /// The node.
+        node: usize,
+        /// Its incident edges.
+        edges: usize,
+    },
+}
+
+/// The profile whose turns a vehicle flies over the ground in `wind`: one that cannot fly
+/// slower than vmin turns at up to vmin + |w| over the ground, so its turn needs the room of
+/// that speed.
+fn ground_speed_profile(profile: &VehicleProfile, wind: &Wind) -> VehicleProfile {
+    if wind.is_calm() || profile.hover_capable() {
+        return profile.clone();
+    }
+    let mut q = profile.clone();
+    q.vmin += wind.speed;
+    q.vmax += wind.speed;
+    q
+}
+
+/// The state graph's transitions in compressed rows, with the states renumbered by head node
+/// (the order of `order`) for locality; `first` is renumbered in place. Returns the row
+/// starts, and per transition its target, cost and `[time, energy]`.
+#[allow(clippy::type_complexity)]
+fn renumber(
+    n_states: usize,
+    order: &[u32],
+    trans_start: &[u32],
+    trans: &[Transition],
+    first: &mut [Transition],
+) -> (Vec<u32>, Vec<u32>, Vec<f32>, Vec<[f32; 2]>) {
+    let mut perm = vec![u32::MAX; n_states];
+    for (new, &d) in order.iter().enumerate() {
+        perm[d as usize] = new as u32;
+    }
+    let mut new_trans_start = Vec::with_capacity(order.len() + 1);
+    let (mut trans_to, mut trans_cost, mut trans_acc) = (Vec::new(), Vec::new(), Vec::new());
+    new_trans_start.push(0);
+    for &d in order {
+        let d = d as usize;
+        for t in &trans[trans_start[d] as usize..trans_start[d + 1] as usize] {
+            trans_to.push(perm[t.to as usize]);
+            trans_cost.push(t.cost);
+            trans_acc.push([t.time, t.energy]);
+        }
+        new_trans_start.push(trans_to.len() as u32);
+    }
+    for t in first.iter_mut() {
+        t.to = perm[t.to as usize];
+    }
+    (new_trans_start, trans_to, trans_cost, trans_acc)
 }
 
 impl StateGraph {
@@ -167,7 +236,7 @@ impl StateGraph {
         profile: &VehicleProfile,
         wind: &Wind,
         objective: Objective,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, GraphError> {
         let n_nodes = roadmap.nodes.len();
         let n_states = 2 * roadmap.edges.len();
         if let Some((v, adj)) = roadmap
@@ -176,10 +245,10 @@ impl StateGraph {
             .enumerate()
             .find(|(_, a)| a.len() >= NO_SLOT as usize)
         {
-            return Err(format!(
-                "node {v} has {} incident edges (at most 254 supported)",
-                adj.len()
-            ));
+            return Err(GraphError::TooManyIncidentEdges {
+                node: v,
+                edges: adj.len(),
+            });
         }
         let head: Vec<NodeId> = (0..n_states)
             .map(|d| {
@@ -260,17 +329,10 @@ impl StateGraph {
         }
 
         let turn_cost = pen.turn(objective);
-        // Turns are flown at ground speed: in wind a vehicle that cannot fly slower than vmin
-        // turns at up to vmin + |w| over the ground, so its turn needs the room of that speed.
-        let turn_profile = if wind.is_calm() || profile.hover_capable() {
-            profile.clone()
-        } else {
-            let w = wind.speed;
-            let mut q = profile.clone();
-            q.vmin += w;
-            q.vmax += w;
-            q
-        };
+        let turn_profile = ground_speed_profile(profile, wind);
+        // Every turn is also flown (the tracker and the vehicle model in the wind), except the
+        // U-turns that the schedules fly as loops.
+        let mut response = TurnResponse::new(profile, wind);
         let mut trans_start = Vec::with_capacity(n_states + 1);
         let mut trans = Vec::new();
         let mut refused_turns = 0;
@@ -290,7 +352,14 @@ impl StateGraph {
                     } else {
                         roadmap.turn_angle(e_in, v, e_out)
                     };
-                    if clearance < required_clearance(&turn_profile, alpha) {
+                    if clearance < required_clearance(&turn_profile, alpha)
+                        || (alpha >= LOOP_MAX_ALPHA
+                            && clearance
+                                < response.need(
+                                    neg(roadmap.departure_direction(e_in, v)),
+                                    roadmap.departure_direction(e_out, v),
+                                ))
+                    {
                         refused_turns += 1;
                         continue;
                     }
@@ -318,28 +387,9 @@ impl StateGraph {
         } else {
             1.0
         };
-        // Renumber the states by head node (the order of `arriving`) for locality.
-        let mut perm = vec![u32::MAX; n_states];
-        for (new, &d) in arriving.iter().enumerate() {
-            perm[d as usize] = new as u32;
-        }
         let order = &arriving;
-        let m = order.len();
-        let mut new_trans_start = Vec::with_capacity(m + 1);
-        let (mut trans_to, mut trans_cost, mut trans_acc) = (Vec::new(), Vec::new(), Vec::new());
-        new_trans_start.push(0);
-        for &d in order {
-            let d = d as usize;
-            for t in &trans[trans_start[d] as usize..trans_start[d + 1] as usize] {
-                trans_to.push(perm[t.to as usize]);
-                trans_cost.push(t.cost);
-                trans_acc.push([t.time, t.energy]);
-            }
-            new_trans_start.push(trans_to.len() as u32);
-        }
-        for t in &mut first {
-            t.to = perm[t.to as usize];
-        }
+        let (new_trans_start, trans_to, trans_cost, trans_acc) =
+            renumber(n_states, order, &trans_start, &trans, &mut first);
         Ok(StateGraph {
             bucket_width,
             max_step,

@@ -15,6 +15,7 @@ mod bucket_queue;
 mod dijkstra;
 mod graph;
 pub mod report;
+pub mod response;
 mod summary;
 pub mod synthetic;
 
@@ -27,7 +28,7 @@ use crate::timing::{VehicleProfile, Wind};
 use dijkstra::{Scratch, best_arrival, search, search_from_state};
 use graph::{NO_SLOT, StateGraph};
 
-pub use graph::required_clearance;
+pub use graph::{GraphError, LOOP_MAX_ALPHA, required_clearance};
 pub use summary::MatrixSummary;
 
 /// What the search minimises. Time and energy are always accumulated along the chosen path.
@@ -43,16 +44,19 @@ pub enum Objective {
     Energy,
 }
 
+/// A name that is not an [`Objective`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown objective `{0}` (expected time, distance or energy)")]
+pub struct UnknownObjective(pub String);
+
 impl std::str::FromStr for Objective {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownObjective;
+    fn from_str(s: &str) -> Result<Self, UnknownObjective> {
         match s {
             "time" => Ok(Objective::Time),
             "distance" => Ok(Objective::Distance),
             "energy" => Ok(Objective::Energy),
-            other => Err(format!(
-                "unknown objective `{other}` (expected time, distance or energy)"
-            )),
+            other => Err(UnknownObjective(other.to_string())),
         }
     }
 }
@@ -84,8 +88,8 @@ pub enum PathsError {
         bytes: f64,
     },
     /// The roadmap cannot be searched (e.g. a node with too many incident edges).
-    #[error("roadmap cannot be searched: {0}")]
-    Graph(String),
+    #[error("roadmap cannot be searched")]
+    Graph(#[from] GraphError),
 }
 
 /// The most stops (base and targets) of one all-pairs search: the travel-time matrices take
@@ -193,7 +197,7 @@ fn all_pairs_impl(
             n_nodes,
         });
     }
-    let graph = StateGraph::build(roadmap, profile, wind, objective).map_err(PathsError::Graph)?;
+    let graph = StateGraph::build(roadmap, profile, wind, objective)?;
     let continuing = match (continuing, targets.first()) {
         (true, Some(&base)) => Some((graph.largest_scc(), base)),
         _ => None,

@@ -2,7 +2,7 @@
 //! own error as its source.
 
 use super::inputs::InputError;
-use super::report::Report;
+use super::report::{ConflictReport, Report};
 use super::stages::{
     RoadmapStageError, ScheduleError, SetupError, StopsError, TimesError, ToursError,
 };
@@ -37,8 +37,8 @@ pub enum PlanError {
     #[error("blobs")]
     Blobs(#[from] BlobError),
     /// The wind check could not be flown.
-    #[error("wind check: {0}")]
-    WindCheck(String),
+    #[error("wind check")]
+    WindCheck(#[source] super::fly::FlyError),
     /// The fleet does not hold its corridors in the plan's wind (flown before issuing).
     #[error(
         "--wind {speed},{from_deg}: the fleet cannot hold its corridors in this wind: of {runs} \
@@ -74,8 +74,8 @@ pub enum PlanError {
     Conflicts {
         /// Number of unresolved conflicts.
         count: usize,
-        /// A description of the first.
-        first: String,
+        /// The first.
+        first: ConflictReport,
         /// The report as far as it got (for inspection).
         report: Box<Report>,
     },

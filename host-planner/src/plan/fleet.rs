@@ -74,7 +74,7 @@ pub struct FleetSetup<'a> {
 /// The default U-turn loops: for turns sharper than 135°, loops of up to 5 m (reaching 10 m from
 /// the node), at least 1.5 m, 3 m inside the node's clearance.
 pub const UTURN_LOOPS: schedule::UTurnLoops = schedule::UTurnLoops {
-    max_alpha: std::f64::consts::FRAC_PI_4,
+    max_alpha: crate::paths::LOOP_MAX_ALPHA,
     size_max_m: 5.0,
     size_min_m: 1.5,
     margin_m: 3.0,
@@ -105,12 +105,13 @@ pub enum FleetError {
         to: NodeId,
     },
     /// Two legs do not join.
-    #[error("vehicle {vehicle}: {why}")]
+    #[error("vehicle {vehicle}")]
     Join {
         /// Vehicle.
         vehicle: usize,
         /// Where they do not.
-        why: String,
+        #[source]
+        source: schedule::PathJoinError,
     },
     /// Every target of the tour is the base.
     #[error("vehicle {vehicle}: its tour has no leg to fly (all its targets are the base)")]
@@ -128,12 +129,13 @@ pub enum FleetError {
         source: SpeedProfileError,
     },
     /// The timed waypoints.
-    #[error("vehicle {vehicle}: schedule: {why}")]
+    #[error("vehicle {vehicle}: schedule")]
     Schedule {
         /// Vehicle.
         vehicle: usize,
         /// Why.
-        why: String,
+        #[source]
+        source: schedule::BuildError,
     },
     /// Deconfliction.
     #[error("deconfliction")]
@@ -205,9 +207,9 @@ pub fn tour_path<R: Router>(
                 from: w[0],
                 to: w[1],
             })?;
-        path.extend(&leg).map_err(|why| FleetError::Join {
+        path.extend(&leg).map_err(|source| FleetError::Join {
             vehicle: vehicle + 1,
-            why,
+            source,
         })?;
     }
     Ok(path)
@@ -315,9 +317,9 @@ pub fn time_tour<R: Router>(
         s.tight_uturns = tight_uturns;
         s
     })
-    .map_err(|why| FleetError::Schedule {
+    .map_err(|source| FleetError::Schedule {
         vehicle: vehicle + 1,
-        why,
+        source,
     })
 }
 

@@ -9,8 +9,10 @@
 
 use rayon::prelude::*;
 use serde::Serialize;
+use sortie_sim::trace::TraceConfigError;
+use sortie_sim::world::WorldError;
 use sortie_sim::{
-    Campaign, Fleet, GustConfig, Obstacle, SimConfig, TraceConfig, World, WorldOptions,
+    Campaign, Fleet, GustConfig, Obstacle, SimConfig, SimError, TraceConfig, World, WorldOptions,
 };
 
 use std::path::{Path, PathBuf};
@@ -105,6 +107,23 @@ pub enum CampaignError {
     },
 }
 
+/// Why a plan's blobs could not be flown in the simulator.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlyError {
+    /// The mapped obstacles do not make a simulator world.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// The blobs do not make a fleet, or a run could not be flown.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The campaign is too large.
+    #[error(transparent)]
+    Campaign(#[from] CampaignError),
+    /// The trace settings are unusable.
+    #[error(transparent)]
+    Trace(#[from] TraceConfigError),
+}
+
 /// Control periods of one run of `fleet` at most (as `sortie_sim::run` counts them: until
 /// `config.extra_time` after the latest planned arrival).
 pub fn steps_per_run(fleet: &Fleet, config: &SimConfig) -> u64 {
@@ -184,18 +203,18 @@ pub struct FlyVerdict {
 
 /// The true world: the mapped obstacles (outer rings and holes as separate rings are not needed
 /// for clearance; outer rings suffice for buildings), ENU metres.
-pub fn world(obstacles: &[Vec<[f64; 2]>]) -> Result<World, String> {
+pub fn world(obstacles: &[Vec<[f64; 2]>]) -> Result<World, WorldError> {
     let obs: Vec<Obstacle> = obstacles
         .iter()
         .filter(|r| r.len() >= 3)
         .map(|r| Obstacle::polygon(r.clone()))
         .collect();
-    World::new(obs, WorldOptions::default()).map_err(|e| e.to_string())
+    World::new(obs, WorldOptions::default())
 }
 
 /// The fleet of a plan's blobs (decoded and validated once).
-pub fn fleet(blobs: Vec<Vec<u8>>) -> Result<Fleet, String> {
-    Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())
+pub fn fleet(blobs: Vec<Vec<u8>>) -> Result<Fleet, SimError> {
+    Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M)
 }
 
 /// The simulation settings of `options` (the seed is the base seed; runs derive theirs).
@@ -241,10 +260,9 @@ pub fn flown_times(
     blobs: Vec<Vec<u8>>,
     world: &World,
     options: FlyOptions,
-) -> Result<Vec<Vec<FlownTime>>, String> {
-    use rayon::prelude::*;
-    let fleet = Fleet::from_blobs(blobs, CROSS_TRACK_CAP_M).map_err(|e| e.to_string())?;
-    check_campaign(&fleet, options.runs, None).map_err(|e| e.to_string())?;
+) -> Result<Vec<Vec<FlownTime>>, FlyError> {
+    let fleet = fleet(blobs)?;
+    check_campaign(&fleet, options.runs, None)?;
     let cfg = sim_config(&options);
     Ok((0..options.runs)
         .into_par_iter()
@@ -270,9 +288,13 @@ pub fn flown_times(
 }
 
 /// Flies `blobs` over `world` `options.runs` times in parallel, after [`check_campaign`].
-pub fn fly(blobs: Vec<Vec<u8>>, world: &World, options: FlyOptions) -> Result<FlyVerdict, String> {
+pub fn fly(
+    blobs: Vec<Vec<u8>>,
+    world: &World,
+    options: FlyOptions,
+) -> Result<FlyVerdict, FlyError> {
     let fleet = fleet(blobs)?;
-    check_campaign(&fleet, options.runs, None).map_err(|e| e.to_string())?;
+    check_campaign(&fleet, options.runs, None)?;
     Ok(fly_fleet(&fleet, world, options))
 }
 
@@ -285,14 +307,14 @@ pub fn trace_runs(
     options: FlyOptions,
     runs: u64,
     every_s: f64,
-) -> Result<Vec<TracedRun>, String> {
+) -> Result<Vec<TracedRun>, FlyError> {
     let tc = TraceConfig {
         every: every_s,
         collision_clearance: options.e_map_m,
         separation: options.separation_m,
     };
     tc.validate()?;
-    check_campaign(fleet, runs, Some((runs, every_s))).map_err(|e| e.to_string())?;
+    check_campaign(fleet, runs, Some((runs, every_s)))?;
     let cfg = sim_config(&options);
     (0..runs)
         .into_par_iter()
@@ -307,7 +329,7 @@ pub fn trace_runs(
                     metrics,
                     trace,
                 })
-                .map_err(|e| e.to_string())
+                .map_err(FlyError::from)
         })
         .collect()
 }
@@ -883,6 +905,7 @@ mod tests {
         assert!(
             trace_runs(&f, &w, v.options, 1, 0.0)
                 .unwrap_err()
+                .to_string()
                 .contains("every")
         );
     }

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use super::request::{PlanInputs, ProfileSpec};
-use super::{ParamsError, PlanParams, split_plan_section};
+use super::{ParamsError, PlanParams, parse_config};
 use crate::config::Config;
 use crate::coords::LonLat;
 use crate::map::{self, LoadOptions, MapData, MapError};
@@ -149,9 +149,7 @@ fn read_config(path: &Path) -> Result<(Config, PlanParams), InputError> {
         path: path.to_path_buf(),
         source,
     };
-    let (rest, params) = split_plan_section(&text).map_err(bad)?;
-    let config = Config::from_toml_str(&rest).map_err(|e| bad(ParamsError::Toml(Box::new(e))))?;
-    Ok((config, params))
+    parse_config(&text).map_err(bad)
 }
 
 /// Reads the target points of a file with the roadmap's target reader.

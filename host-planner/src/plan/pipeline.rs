@@ -75,9 +75,7 @@ pub fn attribution_for(path: &Path) -> String {
         "Building footprints from the momepy `bubenec` dataset, © momepy contributors, BSD-3-Clause"
             .into()
     } else if name.contains(".osm") || name.starts_with("leeds-campus") {
-        "© OpenStreetMap contributors. Data available under the Open Database License (ODbL) 1.0, \
-         https://www.openstreetmap.org/copyright"
-            .into()
+        crate::map::OSM_ATTRIBUTION.into()
     } else {
         "map data: see the input file's licence".into()
     }
@@ -182,7 +180,7 @@ fn check_wind(
     if setup.wind.is_calm() || runs == 0 {
         return Ok(None);
     }
-    let world = super::fly::world(obstacles_enu).map_err(PlanError::WindCheck)?;
+    let world = super::fly::world(obstacles_enu).map_err(|e| PlanError::WindCheck(e.into()))?;
     let options = super::fly::FlyOptions {
         runs,
         seed: inputs.request.seed,
@@ -225,13 +223,9 @@ fn check_conflicts(inputs: &Inputs, s: &Scheduled<'_>, rep: &Report) -> Result<(
         return Ok(());
     }
     let frame = inputs.map.frame;
-    let c = report::conflict_report(&remaining[0], &|p| frame.lonlat_array(p));
     Err(PlanError::Conflicts {
         count: remaining.len(),
-        first: format!(
-            "{} with {} from {:.1} s to {:.1} s",
-            c.vehicle, c.with, c.t_start_s, c.t_end_s
-        ),
+        first: report::conflict_report(&remaining[0], &|p| frame.lonlat_array(p)),
         report: Box::new(rep.clone()),
     })
 }

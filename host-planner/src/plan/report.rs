@@ -96,6 +96,17 @@ pub struct ConflictReport {
     pub lonlat: [f64; 2],
 }
 
+impl std::fmt::Display for ConflictReport {
+    /// `<vehicle> with <other> from <start> s to <end> s`, as the refusal of a plan names it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} with {} from {:.1} s to {:.1} s",
+            self.vehicle, self.with, self.t_start_s, self.t_end_s
+        )
+    }
+}
+
 /// How one vehicle's conflicts were resolved.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResolutionReport {

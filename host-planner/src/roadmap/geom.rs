@@ -12,16 +12,12 @@ pub fn dist(p: [f64; 2], q: [f64; 2]) -> f64 {
     (p[0] - q[0]).hypot(p[1] - q[1])
 }
 
-/// Distance from point `p` to the closed segment `a–b`.
+/// Distance from point `p` to the closed segment `a–b`: the one point-to-segment distance of the
+/// planner, the length of the simulator's [`sortie_sim::math::point_segment_offset`].
 #[inline]
 pub fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    if len2 == 0.0 {
-        return dist(p, a);
-    }
-    let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0);
-    dist(p, [a[0] + t * dx, a[1] + t * dy])
+    let [ex, ey] = sortie_sim::math::point_segment_offset(p, a, b);
+    ex.hypot(ey)
 }
 
 /// Whether the closed segments `a–b` and `c–d` intersect (touching counts).

@@ -68,9 +68,10 @@ pub fn geojson(map: &MapData, b: &RoadmapBuild) -> Value {
     }
     w.finish(props(&[(
         "attribution",
-        json!(
-            "Derived from the input map; OSM-derived data © OpenStreetMap contributors, ODbL 1.0"
-        ),
+        json!(format!(
+            "Derived from the input map; OSM-derived data {}",
+            crate::map::OSM_ATTRIBUTION
+        )),
     )]))
 }
 

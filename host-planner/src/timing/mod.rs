@@ -11,4 +11,4 @@ pub mod wind;
 pub use energy::EnergyModel;
 pub use profile::{Endurance, EnduranceExceeded, ProfileError, VehicleProfile};
 pub use speed_profile::{Sample, SpeedProfile, SpeedProfileError};
-pub use wind::{Allowances, Wind};
+pub use wind::{Allowances, ParseWindError, Wind, WindError};

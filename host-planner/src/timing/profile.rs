@@ -278,6 +278,39 @@ impl VehicleProfile {
                 }
             }
         }
+        self.check_derived(&bad)
+    }
+
+    /// Every field can be finite while what the planner computes from them overflows
+    /// (`vmin = vmax = 1e200`: `rmin = vmin² / amax = ∞`; found by the `config` fuzz target's
+    /// checks): such a profile is refused rather than planned with infinite turn radii, braking
+    /// distances or power.
+    fn check_derived(
+        &self,
+        bad: &dyn Fn(&str, String) -> ProfileError,
+    ) -> Result<(), ProfileError> {
+        let derived = [
+            ("vmin", "rmin = vmin² / amax", self.rmin()),
+            (
+                "vmax",
+                "the braking distance (vmax² − vmin²) / (2·amax)",
+                self.braking_distance(),
+            ),
+            ("energy", "the power at vmin", self.power(self.vmin, 0.0)),
+            (
+                "energy",
+                "the power at vmax and amax",
+                self.power(self.vmax, self.amax),
+            ),
+        ];
+        for (field, what, v) in derived {
+            if !v.is_finite() {
+                return Err(bad(
+                    field,
+                    format!("{what} overflows to {v}: far outside any vehicle's range"),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -363,6 +396,26 @@ mod tests {
             assert!(err.to_string().contains("test.toml"));
             assert_eq!(field_of(err), field, "{key} = {value}");
         }
+    }
+
+    /// Fields that are each finite but overflow what is computed from them (the `config` fuzz
+    /// target's finiteness checks on an accepted profile).
+    #[test]
+    fn overflowing_derived_values_are_refused() {
+        let huge = with("vmin", "1e200").replace("vmax = 10.0", "vmax = 1e200");
+        let err = VehicleProfile::from_toml(&huge, "huge.toml").unwrap_err();
+        assert!(err.to_string().contains("huge.toml"), "{err}");
+        assert_eq!(field_of(err), "vmin");
+        let tiny_amax = with("amax", "1e-310");
+        assert_eq!(
+            field_of(VehicleProfile::from_toml(&tiny_amax, "t.toml").unwrap_err()),
+            "vmin"
+        );
+        let fast = with("vmax", "1e110");
+        assert_eq!(
+            field_of(VehicleProfile::from_toml(&fast, "f.toml").unwrap_err()),
+            "energy"
+        );
     }
 
     #[test]

@@ -36,9 +36,19 @@ pub struct TargetsError {
     pub problem: String,
 }
 
-fn lonlat_ok(lon: f64, lat: f64) -> Result<[f64; 2], String> {
+/// A coordinate pair outside WGS84 longitude/latitude ranges.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("({lon}, {lat}) is not a WGS84 lon/lat")]
+pub struct NotLonLat {
+    /// The longitude given.
+    pub lon: f64,
+    /// The latitude given.
+    pub lat: f64,
+}
+
+fn lonlat_ok(lon: f64, lat: f64) -> Result<[f64; 2], NotLonLat> {
     if !(-180.0..=180.0).contains(&lon) || !(-90.0..=90.0).contains(&lat) {
-        return Err(format!("({lon}, {lat}) is not a WGS84 lon/lat"));
+        return Err(NotLonLat { lon, lat });
     }
     Ok([lon, lat])
 }
@@ -107,7 +117,7 @@ pub fn parse_geojson(text: &str, source_name: &str) -> Result<Vec<TargetPoint>, 
                     "position has fewer than 2 coordinates".into(),
                 ));
             }
-            let lonlat = lonlat_ok(c[0], c[1]).map_err(|e| err(name.clone(), e))?;
+            let lonlat = lonlat_ok(c[0], c[1]).map_err(|e| err(name.clone(), e.to_string()))?;
             let id = if multi {
                 format!("{name}[{k}]")
             } else {
@@ -153,7 +163,7 @@ pub fn parse_lonlat_list(text: &str, source_name: &str) -> Result<Vec<TargetPoin
             s.parse::<f64>()
                 .map_err(|_| err(format!("`{s}` is not a number")))
         };
-        let lonlat = lonlat_ok(num(parts[0])?, num(parts[1])?).map_err(err)?;
+        let lonlat = lonlat_ok(num(parts[0])?, num(parts[1])?).map_err(|e| err(e.to_string()))?;
         out.push(TargetPoint {
             id: location,
             lonlat,

@@ -27,18 +27,12 @@ impl Wind {
 
     /// Checks that the speed is a number in [0, [`MAX_SPEED_MPS`]] and the direction one in
     /// [0, 360).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), WindError> {
         if !(self.speed.is_finite() && (0.0..=MAX_SPEED_MPS).contains(&self.speed)) {
-            return Err(format!(
-                "wind speed {:?}: must be a number of m/s in [0, {MAX_SPEED_MPS}]",
-                self.speed
-            ));
+            return Err(WindError::Speed(self.speed));
         }
         if !(self.from_deg.is_finite() && (0.0..360.0).contains(&self.from_deg)) {
-            return Err(format!(
-                "wind direction {:?}: must be a number of degrees in [0, 360)",
-                self.from_deg
-            ));
+            return Err(WindError::Direction(self.from_deg));
         }
         Ok(())
     }
@@ -80,26 +74,74 @@ impl Wind {
     }
 }
 
+/// A wind whose speed or direction is out of range.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum WindError {
+    /// The speed is not a number of m/s in [0, [`MAX_SPEED_MPS`]].
+    #[error("wind speed {0:?}: must be a number of m/s in [0, {MAX_SPEED_MPS}]")]
+    Speed(f64),
+    /// The direction is not a number of degrees in [0, 360).
+    #[error("wind direction {0:?}: must be a number of degrees in [0, 360)")]
+    Direction(f64),
+}
+
+/// Why a `SPEED,FROM_DEG` text is not a wind. The message quotes the text and, unlike most
+/// errors of the planner, includes the reason itself: command-line parsers print only the
+/// message, not its sources.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParseWindError {
+    /// Not two comma-separated fields.
+    #[error("`{0}`: expected SPEED,FROM_DEG (m/s, degrees clockwise from north; e.g. 4,270)")]
+    Shape(String),
+    /// The speed field is not a number.
+    #[error("`{text}`: wind speed `{field}` is not a number")]
+    Speed {
+        /// The whole text.
+        text: String,
+        /// The speed field.
+        field: String,
+    },
+    /// The direction field is not a number.
+    #[error("`{text}`: wind direction `{field}` is not a number")]
+    Direction {
+        /// The whole text.
+        text: String,
+        /// The direction field.
+        field: String,
+    },
+    /// Two numbers, but not a wind.
+    #[error("`{text}`: {reason}")]
+    OutOfRange {
+        /// The whole text.
+        text: String,
+        /// What is out of range.
+        reason: WindError,
+    },
+}
+
 impl std::str::FromStr for Wind {
-    type Err = String;
+    type Err = ParseWindError;
 
     /// Parses `SPEED,FROM_DEG` (m/s; the direction the wind blows from, degrees clockwise from
     /// north), the form of every `--wind` option.
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, ParseWindError> {
         let parts: Vec<&str> = s.split(',').map(str::trim).collect();
         let [a, b] = parts[..] else {
-            return Err(format!(
-                "`{s}`: expected SPEED,FROM_DEG (m/s, degrees clockwise from north; e.g. 4,270)"
-            ));
+            return Err(ParseWindError::Shape(s.to_string()));
         };
-        let speed: f64 = a
-            .parse()
-            .map_err(|_| format!("`{s}`: wind speed `{a}` is not a number"))?;
-        let from_deg: f64 = b
-            .parse()
-            .map_err(|_| format!("`{s}`: wind direction `{b}` is not a number"))?;
+        let speed: f64 = a.parse().map_err(|_| ParseWindError::Speed {
+            text: s.to_string(),
+            field: a.to_string(),
+        })?;
+        let from_deg: f64 = b.parse().map_err(|_| ParseWindError::Direction {
+            text: s.to_string(),
+            field: b.to_string(),
+        })?;
         let w = Wind { speed, from_deg };
-        w.validate().map_err(|e| format!("`{s}`: {e}"))?;
+        w.validate().map_err(|reason| ParseWindError::OutOfRange {
+            text: s.to_string(),
+            reason,
+        })?;
         Ok(w)
     }
 }
@@ -189,7 +231,7 @@ mod tests {
             ("4,360", "degrees in [0, 360)"),
             ("4,-90", "degrees in [0, 360)"),
         ] {
-            let e = bad.parse::<Wind>().unwrap_err();
+            let e = bad.parse::<Wind>().unwrap_err().to_string();
             assert!(e.contains(says), "{bad}: {e}");
         }
     }

@@ -10,10 +10,12 @@ mod ga;
 mod local_search;
 pub(crate) use local_search::improve_route;
 mod matrix;
+mod progress;
 mod tsp;
 pub mod tsplib;
 
 pub use matrix::{Matrix, MatrixError};
+pub use progress::{ProgressSink, Silent, SolverProgress, silent};
 pub use tsp::{EPOCH_GENERATIONS, Shape, Tour, TspError, TspOptions, solve_tsp};
 mod minmax;
 pub use minmax::{

@@ -112,7 +112,7 @@ impl Solver<'_> {
         let o = TspOptions {
             shape: Shape::Closed { depot: 0 },
             seed: self.opts.tsp.seed.wrapping_add(self.solves),
-            progress: false,
+            progress: super::silent(),
             ..self.opts.tsp.clone()
         };
         match solve_tsp(&sub, &o) {

@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 use super::Matrix;
 use super::costs::Costs;
 use super::ga::{self, GaConfig};
+use super::progress::{ProgressSink, silent};
 
 /// What kind of route to build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,8 +50,9 @@ pub struct TspOptions {
     /// Stop once the best tour has not improved for this many generations
     /// (`None` = run until the time or generation limit).
     pub stall_generations: Option<u64>,
-    /// Draw an indicatif progress bar on stderr once the run lasts longer than a moment.
-    pub progress: bool,
+    /// Where the solver reports the time spent of its budget after every epoch (the caller
+    /// decides how to show it).
+    pub progress: ProgressSink,
 }
 
 /// Generations between migrations, clock checks and progress updates.
@@ -68,7 +70,7 @@ impl Default for TspOptions {
             neighbours: 10,
             max_generations: None,
             stall_generations: Some(400),
-            progress: false,
+            progress: silent(),
         }
     }
 }
@@ -205,32 +207,19 @@ fn solve_closed(m: &Matrix, opts: &TspOptions) -> (Vec<usize>, u64) {
         mutation_rate: 0.1,
         restart_after: 25,
     };
-    let mut bar: Option<indicatif::ProgressBar> = None;
     let limit_ms = opts.time_limit.as_millis().max(1) as u64;
     let result = ga::run(&c, &cfg, |gens, best| {
-        if !opts.progress {
-            return;
-        }
-        let elapsed = started.elapsed();
-        if bar.is_none() && elapsed > Duration::from_millis(300) {
-            let b = indicatif::ProgressBar::new(limit_ms);
-            b.set_style(
-                indicatif::ProgressStyle::with_template("{spinner} tsp [{bar:30}] {elapsed}/{msg}")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            bar = Some(b);
-        }
-        if let Some(b) = &bar {
-            b.set_position((elapsed.as_millis() as u64).min(limit_ms));
-            b.set_message(format!(
+        let elapsed_ms = (started.elapsed().as_millis() as u64).min(limit_ms);
+        opts.progress.update(
+            elapsed_ms,
+            limit_ms,
+            &format!(
                 "{:.0?} limit · gen {gens} · best {best:.2}",
                 opts.time_limit
-            ));
-        }
+            ),
+        );
     });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    opts.progress.finish();
     (result.tour, result.generations)
 }
 

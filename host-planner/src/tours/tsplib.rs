@@ -98,6 +98,11 @@ pub fn parse(text: &str) -> Result<Instance, TsplibError> {
                 }
             }
             "DIMENSION" => {
+                // A second DIMENSION would leave the sections read before it at the old size
+                // (coordinates for 4 nodes, weights for 7: found by fuzzing).
+                if let Some(d) = dim {
+                    return Err(err(ln, format!("DIMENSION given twice (first {d})")));
+                }
                 let d: usize = value
                     .parse()
                     .map_err(|_| err(ln, format!("DIMENSION `{value}` is not a whole number")))?;
@@ -393,6 +398,20 @@ impl Instance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Found by the `tsplib` fuzz target: a coordinate section for DIMENSION 4, then DIMENSION 7
+    /// and an explicit 7 × 7 matrix, made an instance whose coordinates and weights disagree on
+    /// the number of nodes.
+    #[test]
+    fn a_second_dimension_is_refused() {
+        let t = "NAME : s4\nTYPE : TSP\nDIMENSION : 4\nEDGE_WEIGHT_TYPE : GEO\n\
+                 NODE_COORD_SECTION\n1 38.24 20.42\n2 39.57 26.15\n3 40.56 25.32\n4 -36.26 -23.12\n\
+                 DIMENSION : 2\nEDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : FULL_MATRIX\n\
+                 EDGE_WEIGHT_SECTION\n0 3\n3 0\nEOF\n";
+        let e = parse(t).unwrap_err();
+        assert_eq!(e.line, 10, "{e}");
+        assert!(e.message.contains("DIMENSION given twice"), "{e}");
+    }
 
     #[test]
     fn euc_2d_rounds() {

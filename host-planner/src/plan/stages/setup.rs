@@ -5,7 +5,7 @@ use crate::budget::{BudgetError, ErrorBudget};
 use crate::plan::fleet;
 use crate::plan::inputs::Inputs;
 use crate::timing::profile::VehicleProfile;
-use crate::timing::wind::Wind;
+use crate::timing::wind::{Wind, WindError};
 
 /// The budget, timing profile and wind of a plan.
 #[derive(Debug, Clone)]
@@ -25,12 +25,13 @@ pub enum SetupError {
     #[error(transparent)]
     Budget(#[from] BudgetError),
     /// The wind is not a wind (negative, not finite...).
-    #[error("{source_desc}: {why}")]
+    #[error("{source_desc}")]
     BadWind {
         /// `--wind` or the configuration's `[plan] wind`.
         source_desc: String,
         /// What is wrong.
-        why: String,
+        #[source]
+        why: WindError,
     },
     /// The wind is at least as fast as the airspeed the schedules are timed at.
     #[error(

@@ -102,7 +102,7 @@ fn minmax(
         parallel: true,
         max_iterations: Some(iterations),
         stall_iterations: Some(iterations / 2),
-        progress: false,
+        progress: tours::silent(),
     };
     let sol = tours::solve_minmax(matrix, &vec![0; m], &opts)?;
     if !sol.feasible {

@@ -38,6 +38,7 @@ use rayon::prelude::*;
 
 use super::costs::Costs;
 use super::local_search::LocalSearch;
+use super::progress::{ProgressSink, SolverProgress, silent};
 use super::{Matrix, Shape, TspOptions, solve_tsp};
 
 mod moves;
@@ -89,8 +90,9 @@ pub struct MinMaxOptions {
     pub max_iterations: Option<u64>,
     /// Stop once the best solution has not improved for this many iterations.
     pub stall_iterations: Option<u64>,
-    /// Draw a progress bar on stderr once the run lasts longer than a moment.
-    pub progress: bool,
+    /// Where the solver reports the time spent of its budget after every epoch (the caller
+    /// decides how to show it).
+    pub progress: ProgressSink,
 }
 
 impl Default for MinMaxOptions {
@@ -103,7 +105,7 @@ impl Default for MinMaxOptions {
             parallel: true,
             max_iterations: None,
             stall_iterations: None,
-            progress: false,
+            progress: silent(),
         }
     }
 }
@@ -143,9 +145,22 @@ pub enum MinMaxError {
         /// Matrix size.
         n: usize,
     },
-    /// The energy matrix or endurance list does not match.
-    #[error("energy objective: {0}")]
-    BadEnergy(String),
+    /// The energy matrix is not the size of the main matrix.
+    #[error("energy objective: energy matrix is {got}×{got}, expected {expected}×{expected}")]
+    EnergyMatrixSize {
+        /// Its size.
+        got: usize,
+        /// The main matrix's size.
+        expected: usize,
+    },
+    /// The endurance list does not give one endurance per vehicle.
+    #[error("energy objective: {endurances} endurances for {vehicles} vehicles")]
+    EnduranceCount {
+        /// Endurances given.
+        endurances: usize,
+        /// Vehicles.
+        vehicles: usize,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -601,17 +616,16 @@ fn search_matrix<'a>(
         MinMaxObjective::LongestTour => Ok((m, None)),
         MinMaxObjective::Energy { energy, endurance } => {
             if energy.len() != n {
-                return Err(MinMaxError::BadEnergy(format!(
-                    "energy matrix is {}×{0}, expected {n}×{n}",
-                    energy.len()
-                )));
+                return Err(MinMaxError::EnergyMatrixSize {
+                    got: energy.len(),
+                    expected: n,
+                });
             }
             if endurance.len() != depots.len() {
-                return Err(MinMaxError::BadEnergy(format!(
-                    "{} endurances for {} vehicles",
-                    endurance.len(),
-                    depots.len()
-                )));
+                return Err(MinMaxError::EnduranceCount {
+                    endurances: endurance.len(),
+                    vehicles: depots.len(),
+                });
             }
             Ok((energy, Some(endurance.clone())))
         }
@@ -789,7 +803,7 @@ fn search(
     };
     let mut best = prob.best_of(&states);
     let (mut iters, mut stall, mut epoch, mut total) = (0u64, 0u64, 0u64, 0u64);
-    let mut bar = Progress::new(opts, started);
+    let mut reporter = Reporter::new(opts, started);
     loop {
         let out_of_time = Instant::now() >= deadline;
         let capped = opts.max_iterations.is_some_and(|c| iters >= c);
@@ -820,58 +834,43 @@ fn search(
             let worst = prob.worst_of(&states);
             states[worst].adopt(&best, minmax);
         }
-        bar.update(iters, &best);
+        reporter.update(iters, &best);
     }
-    bar.finish();
+    reporter.finish();
     (best, total)
 }
 
-/// The optional progress bar of [`search`] on stderr, drawn once the search has lasted 300 ms.
-struct Progress {
-    on: bool,
+/// What [`search`] tells the options' [`SolverProgress`] sink after every epoch: the time spent
+/// of the limit, the iterations and the best longest tour.
+struct Reporter<'a> {
+    sink: &'a dyn SolverProgress,
     started: Instant,
     limit: Duration,
-    bar: Option<indicatif::ProgressBar>,
 }
 
-impl Progress {
-    fn new(opts: &MinMaxOptions, started: Instant) -> Self {
-        Progress {
-            on: opts.progress,
+impl<'a> Reporter<'a> {
+    fn new(opts: &'a MinMaxOptions, started: Instant) -> Self {
+        Reporter {
+            sink: opts.progress.as_ref(),
             started,
             limit: opts.time_limit,
-            bar: None,
         }
     }
 
-    /// Shows the elapsed time, the iterations and the best longest tour.
+    /// Reports the elapsed time, the iterations and the best longest tour.
     fn update(&mut self, iters: u64, best: &Sol) {
-        if !self.on {
-            return;
-        }
-        let el = self.started.elapsed();
-        if self.bar.is_none() && el > Duration::from_millis(300) {
-            let pb = indicatif::ProgressBar::new(self.limit.as_millis().max(1) as u64);
-            pb.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} min-max [{bar:30}] {elapsed} {msg}",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            self.bar = Some(pb);
-        }
-        if let Some(pb) = &self.bar {
-            pb.set_position(el.as_millis() as u64);
-            pb.set_message(format!(
-                "iter {iters} · longest {:.2}",
-                best.costs.iter().copied().fold(0.0, f64::max)
-            ));
-        }
+        let msg = format!(
+            "iter {iters} · longest {:.2}",
+            best.costs.iter().copied().fold(0.0, f64::max)
+        );
+        self.sink.update(
+            self.started.elapsed().as_millis() as u64,
+            self.limit.as_millis().max(1) as u64,
+            &msg,
+        );
     }
 
     fn finish(self) {
-        if let Some(pb) = self.bar {
-            pb.finish_and_clear();
-        }
+        self.sink.finish();
     }
 }
