@@ -66,11 +66,23 @@ pub enum EventKind {
         /// The jump, s.
         jump: f32,
     },
-    /// A breach hold ends: the vehicle has been back inside its corridor for
-    /// `BREACH_RESUME_S` and resumes the route once its ground track next points along the leg.
+    /// A breach hold (or a breach flown on) ends: the vehicle has been back inside its corridor
+    /// for `BREACH_RESUME_S` and resumes the route once its ground track next points along the
+    /// leg.
     BreachResume {
-        /// How long the hold lasted, s.
+        /// How long the hold (or the flight on) lasted, s.
         held: f32,
+    },
+    /// A fixed-wing's breach failsafe chose the hold, but the hold circle does not fit the
+    /// leg's corridor (its radius is over half the tracking allowance `w − e_pos`): circling
+    /// would take the vehicle farther out than the breach did. It flies on along its route
+    /// instead, and the breach ends as a hold does (`BreachResume` once back inside for
+    /// `BREACH_RESUME_S`, `BreachLimit` after `BREACH_HOLD_LIMIT_S`).
+    BreachFlyOn {
+        /// The hold circle's radius, m.
+        radius: f32,
+        /// The leg's tracking allowance `w − e_pos`, m.
+        allowance: f32,
     },
     /// A breach hold gives up: still outside the corridor after `BREACH_HOLD_LIMIT_S`, or the
     /// breach recurred `BREACH_MAX_RESUMES` times; the vehicle returns to base.

@@ -26,6 +26,7 @@ pub mod reference;
 pub mod replan;
 pub mod route;
 pub mod separation;
+mod slice;
 pub mod tracker;
 
 pub use autopilot::{

@@ -26,7 +26,7 @@ pub fn reverse(route: &mut Route) {
     let (Some(t0), Some(t_end)) = (route.first().map(|w| w.t), route.last().map(|w| w.t)) else {
         return;
     };
-    route.reverse();
+    crate::slice::reverse(route);
     for w in route.iter_mut() {
         w.t = t0 + (t_end - w.t);
     }
@@ -45,9 +45,9 @@ pub fn reverse(route: &mut Route) {
 fn rotate_left(route: &mut Route, k: usize) {
     let s = route.as_mut_slice();
     if let Some((a, b)) = s.split_at_mut_checked(k) {
-        a.reverse();
-        b.reverse();
-        s.reverse();
+        crate::slice::reverse(a);
+        crate::slice::reverse(b);
+        crate::slice::reverse(s);
     }
 }
 

@@ -396,7 +396,7 @@ impl RoutePlanner {
                 return Err(RouteError::Unreachable);
             }
         }
-        path.reverse();
+        crate::slice::reverse(path);
         Ok(total)
     }
 }

@@ -314,9 +314,22 @@ fn hold_circles_the_centreline_then_resumes_retimed() {
 /// hold ends by itself once the vehicle has been back inside for `BREACH_RESUME_S`.
 #[test]
 fn breach_holds_on_the_centreline_then_resumes_retimed() {
-    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
-    let run = fly(&m, &[], &kick(), 40.0);
+    // Corridors 3 m wider than the scenario's: a 6.75 m tracking allowance, over twice the
+    // hold circle's 3.125 m radius, so the circle fits; an 8 m kick breaches it.
+    let mut m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    for w in m.route.iter_mut() {
+        w.half_width += 3.0;
+    }
+    let world = World {
+        kick: Some((9.0, [-8.0, 0.0, 0.0])),
+        ..Default::default()
+    };
+    let run = fly(&m, &[], &world, 40.0);
     assert_eq!(run.states, [PreFlight, Follow, Hold, Follow, Done]);
+    assert!(!has(&run.events, |e| matches!(
+        e,
+        EventKind::BreachFlyOn { .. }
+    )));
     assert_eq!(run.max_margin, MarginLevel::Breach);
     let held = run
         .events
@@ -339,7 +352,7 @@ fn breach_holds_on_the_centreline_then_resumes_retimed() {
         .map(|s| s.1[0])
         .collect();
     assert!(!hold_x.is_empty());
-    assert!(hold_x.iter().all(|x| (x - 50.0).abs() < 5.5), "{hold_x:?}");
+    assert!(hold_x.iter().all(|x| (x - 50.0).abs() < 8.5), "{hold_x:?}");
     // Re-timed: the route ends at least the hold's length after its planned end (26 s), and
     // at most a lap of the hold circle (waiting to face along the leg) later.
     let lap = 2.0 * std::f32::consts::PI * 3.125 / 5.0;
@@ -348,6 +361,52 @@ fn breach_holds_on_the_centreline_then_resumes_retimed() {
         done > 26.0 + held - 0.5 && done < 26.0 + held + lap + 1.0,
         "done at {done}, held {held}"
     );
+}
+
+/// In the scenario's corridors (tracking allowance 7.75 − 4 = 3.75 m) the fixed-wing's hold
+/// circle (3.125 m) does not fit: after the kick's breach it flies on along the route, on time,
+/// and the breach ends once it is back inside.
+#[test]
+fn breach_where_the_hold_circle_does_not_fit_flies_on() {
+    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
+    let run = fly(&m, &[], &kick(), 40.0);
+    assert_eq!(run.states, [PreFlight, Follow, Done]);
+    assert_eq!(run.max_margin, MarginLevel::Breach);
+    let fly_on = run
+        .events
+        .iter()
+        .find_map(|e| match e {
+            EventKind::BreachFlyOn { radius, allowance } => Some((*radius, *allowance)),
+            _ => None,
+        })
+        .expect("the breach is flown on");
+    assert!(
+        (fly_on.0 - 3.125).abs() < 1e-4 && (fly_on.1 - 3.75).abs() < 1e-4,
+        "{fly_on:?}"
+    );
+    let held = run
+        .events
+        .iter()
+        .find_map(|e| match e {
+            EventKind::BreachResume { held } => Some(*held),
+            _ => None,
+        })
+        .expect("the breach ends by itself");
+    assert!(
+        held >= sortie_core::autopilot::BREACH_RESUME_S,
+        "held {held}"
+    );
+    // Not re-timed: the route ends when planned (26 s), give or take the arrival.
+    let done = run.done_at.unwrap();
+    assert!((done - 26.0).abs() < 1.0, "done at {done}");
+    // Flying the centreline brings it straight back: within the kick of leg 1 after it.
+    let after: Vec<f32> = run
+        .track
+        .iter()
+        .filter(|(t, _)| (9.1..12.0).contains(t))
+        .map(|s| s.1[0])
+        .collect();
+    assert!(after.iter().all(|x| (x - 50.0).abs() < 5.5), "{after:?}");
 }
 
 #[test]

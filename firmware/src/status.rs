@@ -107,6 +107,12 @@ pub fn event_line(e: &Event) -> (u8, StatusLine) {
             l.f32(held, 1);
             severity::NOTICE
         }
+        EventKind::BreachFlyOn { radius, allowance } => {
+            l.str("breach fly on r=");
+            l.f32(radius, 2).str(" allow=");
+            l.f32(allowance, 2);
+            severity::WARNING
+        }
         EventKind::BreachLimit { breaches } => {
             l.str("breach limit n=").u64(u64::from(breaches));
             severity::WARNING

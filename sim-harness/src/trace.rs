@@ -247,6 +247,13 @@ pub fn describe(e: &Event) -> (&'static str, String, Option<u8>) {
             format!("back inside the corridor after a {held:.1} s hold: resuming"),
             None,
         ),
+        EventKind::BreachFlyOn { radius, allowance } => (
+            "breach_fly_on",
+            format!(
+                "hold circle {radius:.2} m does not fit the {allowance:.2} m tracking allowance: flying on"
+            ),
+            None,
+        ),
         EventKind::BreachLimit { breaches } => (
             "breach_limit",
             format!("breach {breaches}: hold limit reached, returning to base"),

@@ -99,6 +99,24 @@ fn mission(on_breach: FailsafeAction) -> Mission {
     m
 }
 
+/// `m` with 11 m corridors: a tracking allowance of 11 − 4 = 7 m, over twice the fixed-wing's
+/// 3.125 m hold circle, so a breach is held on the circle (in the 9 m corridors of [`mission`]
+/// the circle does not fit and a breach is flown on).
+fn wide(mut m: Mission) -> Mission {
+    for w in m.route.iter_mut() {
+        w.half_width = 11.0;
+    }
+    m
+}
+
+/// A 9 m kick: a breach of [`wide`]'s corridors too.
+fn big_kick() -> Script {
+    Script {
+        kicks: vec![(12.0, [-9.0, 0.0, 0.0])],
+        ..Default::default()
+    }
+}
+
 /// True buildings 15 m from every leg: one inside the square, three outside (the west side is
 /// open towards the base).
 fn world() -> World {
@@ -348,10 +366,10 @@ fn breach_returns_to_base() {
 #[test]
 fn breach_holds_then_resumes() {
     for seed in SEEDS {
-        let mut s = kick();
+        let mut s = big_kick();
         s.commands.push((20.0, Command::Resume));
         let o = fly(
-            &mission(FailsafeAction::HoldOnCentreline),
+            &wide(mission(FailsafeAction::HoldOnCentreline)),
             &[],
             &s,
             seed,
@@ -374,9 +392,9 @@ fn breach_holds_then_resumes() {
 fn breach_hold_resumes_by_itself_once_back_inside_the_corridor() {
     for seed in SEEDS {
         let o = fly(
-            &mission(FailsafeAction::HoldOnCentreline),
+            &wide(mission(FailsafeAction::HoldOnCentreline)),
             &[],
-            &kick(),
+            &big_kick(),
             seed,
             80.0,
         );
@@ -393,6 +411,45 @@ fn breach_hold_resumes_by_itself_once_back_inside_the_corridor() {
         assert!(
             held.is_some_and(|h| h >= sortie_core::autopilot::BREACH_RESUME_S),
             "seed {seed}: {held:?}"
+        );
+        assert!(
+            o.min_clearance > 0.0,
+            "touched an obstacle: {}",
+            o.min_clearance
+        );
+    }
+}
+
+/// In the 9 m corridors the hold circle does not fit (3.125 m > half of the 5 m allowance):
+/// the breach is flown on along the route, on time, and ends by itself once back inside.
+#[test]
+fn breach_where_the_hold_circle_does_not_fit_is_flown_on() {
+    for seed in SEEDS {
+        let o = fly(
+            &mission(FailsafeAction::HoldOnCentreline),
+            &[],
+            &kick(),
+            seed,
+            80.0,
+        );
+        assert_eq!(
+            o.states,
+            [PreFlight, Follow, Done],
+            "seed {seed}: {:?}",
+            o.events
+        );
+        assert!(
+            has(&o, |e| matches!(e, EventKind::BreachFlyOn { .. })),
+            "seed {seed}: {:?}",
+            o.events
+        );
+        assert!(
+            has(&o, |e| matches!(
+                e,
+                EventKind::BreachResume { held } if *held >= sortie_core::autopilot::BREACH_RESUME_S
+            )),
+            "seed {seed}: {:?}",
+            o.events
         );
         assert!(
             o.min_clearance > 0.0,
@@ -420,7 +477,7 @@ fn laps(mut m: Mission, n: usize) -> Mission {
 fn a_breach_that_keeps_recurring_returns_the_vehicle_to_base() {
     let max = usize::from(sortie_core::autopilot::BREACH_MAX_RESUMES);
     for seed in SEEDS {
-        let m = laps(mission(FailsafeAction::HoldOnCentreline), 5);
+        let m = laps(wide(mission(FailsafeAction::HoldOnCentreline)), 5);
         let s = Script {
             // Each kick 9 m west, mid-way along the western leg (away from every building).
             kicks: (0..=max)

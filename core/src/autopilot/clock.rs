@@ -98,6 +98,7 @@ impl Autopilot {
         shift(&mut self.clear_since);
         shift(&mut self.breach_since);
         shift(&mut self.inside_since);
+        shift(&mut self.fly_on_since);
         shift(&mut self.started_at);
         shift(&mut self.gate.last_accept);
         shift(&mut self.gate.steady_since);

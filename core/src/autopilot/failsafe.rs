@@ -175,6 +175,68 @@ impl Autopilot {
         }
     }
 
+    /// The breach failsafe chose the hold: a fixed-wing whose hold circle would use more than
+    /// half the leg's tracking allowance `w − e_pos` flies on along its route instead (logged as
+    /// [`EventKind::BreachFlyOn`]) and returns `true`. A circle centred on the centreline adds
+    /// its radius to whatever error caused the breach; where the corridor is too narrow for it,
+    /// following the centreline is the safer way back inside.
+    pub(super) fn fly_on_if_hold_misfits(&mut self, t: f32) -> bool {
+        let Some(radius) = super::hold::hold_radius(&self.mission.profile) else {
+            return false;
+        };
+        let phase = self.reference_point(t).phase;
+        let leg = usize::from(self.leg_index(phase));
+        let half_width = self
+            .mission
+            .route
+            .get(leg)
+            .map_or(self.mission.budget.et1, |w| w.half_width);
+        let allowance = half_width - self.mission.budget.e_pos;
+        if radius <= 0.5 * allowance {
+            return false;
+        }
+        self.events
+            .push(t, EventKind::BreachFlyOn { radius, allowance });
+        self.fly_on_since = Some(t);
+        true
+    }
+
+    /// A breach flown on ends as a breach hold does: back inside the corridor (margin below
+    /// `Warning`) for [`super::BREACH_RESUME_S`], the breach is over and a later one is handled
+    /// afresh; still outside after [`super::BREACH_HOLD_LIMIT_S`], the vehicle returns to base.
+    pub(super) fn end_breach_fly_on(&mut self, t: f32, pos: &Vec3, level: MarginLevel) {
+        let Some(since) = self.fly_on_since else {
+            return;
+        };
+        if !self.is_flying_route() {
+            self.fly_on_since = None;
+            self.inside_since = None;
+            return;
+        }
+        if level < MarginLevel::Warning {
+            let inside = *self.inside_since.get_or_insert(t);
+            if t - inside >= super::BREACH_RESUME_S - 1e-4 {
+                self.events
+                    .push(t, EventKind::BreachResume { held: t - since });
+                self.fly_on_since = None;
+                self.inside_since = None;
+                self.breach_handled = false;
+            }
+            return;
+        }
+        self.inside_since = None;
+        if t - since >= super::BREACH_HOLD_LIMIT_S {
+            self.events.push(
+                t,
+                EventKind::BreachLimit {
+                    breaches: self.breaches,
+                },
+            );
+            self.fly_on_since = None;
+            self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+        }
+    }
+
     /// Leaves a hold after a `Resume` command: at once for a hover-capable vehicle; for a
     /// fixed-wing once its own ground track points along the leg (within
     /// [`RESUME_HEADING_COS`]), which on the hold circle happens once a lap near the entry

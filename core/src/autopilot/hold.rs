@@ -16,6 +16,12 @@ use crate::geometry::{Vec2, Vec3, ZERO3};
 /// the bearing means nothing, and the point is clocked from the entry angle `a0` instead.
 /// The circle is centred on the centreline, so the corridor it needs is that radius plus the
 /// tracking error.
+/// The fixed-wing hold circle's radius, `1.25·vmin²/amax`; `None` for a hover-capable vehicle
+/// (or a profile without a speed floor), which holds the point itself.
+pub(super) fn hold_radius(p: &crate::mission::VehicleProfile) -> Option<f32> {
+    (!p.hover && p.vmin > 0.0 && p.amax > 0.0).then(|| 1.25 * p.vmin * p.vmin / p.amax)
+}
+
 pub(super) fn hold_pattern(
     p: &crate::mission::VehicleProfile,
     centre: &Vec3,
@@ -23,10 +29,9 @@ pub(super) fn hold_pattern(
     (a0, dir): (f32, f32),
     dt: f32,
 ) -> (Vec3, Vec3) {
-    if p.hover || p.vmin <= 0.0 || p.amax <= 0.0 {
+    let Some(r) = hold_radius(p) else {
         return (*centre, ZERO3);
-    }
-    let r = 1.25 * p.vmin * p.vmin / p.amax;
+    };
     let w = p.vmin / r;
     let rel: Vec2 = x_hat.xy() - centre.xy();
     let bearing = if rel.norm() > 0.1 * r && rel.x.is_finite() && rel.y.is_finite() {

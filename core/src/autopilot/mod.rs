@@ -106,6 +106,9 @@ pub struct Autopilot {
     breach_since: Option<f32>,
     /// Whether the current hold is the breach failsafe's (it ends by itself), not a command's.
     breach_hold: bool,
+    /// Mission time a fixed-wing began flying on after a breach whose hold circle did not fit
+    /// (see [`EventKind::BreachFlyOn`]).
+    fly_on_since: Option<f32>,
     /// Mission time since which a breach hold has been back inside the corridor.
     inside_since: Option<f32>,
     /// Breaches that ended in a hold this flight.
@@ -174,6 +177,7 @@ impl Autopilot {
             breach_handled: false,
             breach_since: None,
             breach_hold: false,
+            fly_on_since: None,
             inside_since: None,
             breaches: 0,
             layer_override: false,
@@ -237,6 +241,7 @@ impl Autopilot {
         self.breach_handled = false;
         self.breach_since = None;
         self.breach_hold = false;
+        self.fly_on_since = None;
         self.inside_since = None;
         self.breaches = 0;
         self.layer_override = false;
@@ -431,12 +436,17 @@ impl Autopilot {
             } else {
                 self.mission.failsafe.on_breach
             };
-            self.failsafe(action, t, &pos, FallbackCause::Breach);
+            if action != FailsafeAction::HoldOnCentreline || !self.fly_on_if_hold_misfits(t) {
+                self.failsafe(action, t, &pos, FallbackCause::Breach);
+            }
             self.breach_hold = self.state == FlightState::Hold;
             self.inside_since = None;
             r = self.reference_point(t);
         } else if self.breach_hold {
             self.end_breach_hold(t, &pos, reading.level);
+            r = self.reference_point(t);
+        } else if self.fly_on_since.is_some() {
+            self.end_breach_fly_on(t, &pos, reading.level);
             r = self.reference_point(t);
         }
 
