@@ -433,7 +433,7 @@ fn blocks(
             }
             for (polygon, shape) in shape_block(rng, &block, courtyard_p, open_p, split_p) {
                 buildings.push(Building {
-                    polygon: polygon.orient(Direction::Default),
+                    polygon: without_spikes(&polygon).orient(Direction::Default),
                     block: block_index,
                     shape,
                 });
@@ -607,6 +607,28 @@ fn add_straight(
         centreline: LineString::from(vec![a, b]),
         clear,
     });
+}
+
+/// `p` with every spike of its outer ring removed (a vertex where the ring runs out and straight
+/// back: the difference of a block and its yard leaves them where the two share an edge line).
+/// The map reader would keep each as a wall and warn; a generated city has none.
+fn without_spikes(p: &Polygon<f64>) -> Polygon<f64> {
+    let mut ring: Vec<[f64; 2]> = p.exterior().0.iter().map(|c| [c.x, c.y]).collect();
+    if ring.len() > 1 && ring.first() == ring.last() {
+        ring.pop();
+    }
+    while ring.len() > 3 {
+        let Some(&(i, ..)) = super::repair::spikes(&ring).first() else {
+            break;
+        };
+        ring.remove(i);
+        ring.dedup();
+    }
+    let mut closed: Vec<Coord<f64>> = ring.iter().map(|q| Coord { x: q[0], y: q[1] }).collect();
+    if let Some(&first) = closed.first() {
+        closed.push(first);
+    }
+    Polygon::new(LineString::new(closed), p.interiors().to_vec())
 }
 
 /// Whether a block is big and thick enough to build on.
