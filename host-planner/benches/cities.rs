@@ -40,19 +40,11 @@ enum Outcome {
     NotFlown(String),
 }
 
-/// A refusal in a few words.
+/// A refusal in a few words: its kind, or the start of the message.
 fn refusal(e: &PlanError) -> String {
-    let m = e.chain();
-    if let PlanError::Conflicts { .. } = e {
-        "unresolved conflicts".into()
-    } else if m.contains("waypoints") {
-        "route over the core's waypoint capacity".into()
-    } else if m.contains("endurance") {
-        "endurance".into()
-    } else if m.contains("no feasible target") {
-        "no feasible target".into()
-    } else {
-        m.chars().take(70).collect()
+    match e.refusal() {
+        plan::Refusal::Other => e.chain().chars().take(70).collect(),
+        kind => kind.to_string(),
     }
 }
 
@@ -69,23 +61,7 @@ fn city(dir: &std::path::Path, seed: u64, profile: &str, runs: u64) -> Outcome {
     let out = match plan::plan(&inputs) {
         Err(e) => Outcome::Refused(refusal(&e)),
         Ok(p) => {
-            let flown = fly::world(&p.obstacles_enu)
-                .map_err(fly::FlyError::from)
-                .and_then(|world| {
-                    fly::fly(
-                        p.blobs.clone(),
-                        &world,
-                        fly::FlyOptions {
-                            runs,
-                            seed: 2,
-                            gps_cep_m: 2.0,
-                            gust_accel: 0.0,
-                            steady_wind: [0.0; 3],
-                            e_map_m: p.budget.e_map_m,
-                            separation_m: p.onboard_separation_m,
-                        },
-                    )
-                });
+            let flown = fly::fly_plan(&p, fly::FlyOptions::for_plan(&p, runs, 2));
             match flown {
                 Ok(v) => Outcome::Flown {
                     refused_targets: p.report.infeasible_targets.len(),

@@ -94,20 +94,13 @@ fn main() {
             );
         }
         // Simulation throughput of this fleet.
-        let world = fly::world(&p.obstacles_enu).expect("world");
         let sims = 16;
         let t = Instant::now();
-        let v = fly::fly(
-            p.blobs.clone(),
-            &world,
+        let v = fly::fly_plan(
+            &p,
             fly::FlyOptions {
-                runs: sims,
-                seed: 1,
-                gps_cep_m: 2.0,
                 gust_accel: 0.1,
-                steady_wind: [0.0; 3],
-                e_map_m: p.budget.e_map_m,
-                separation_m: p.onboard_separation_m,
+                ..fly::FlyOptions::for_plan(&p, sims, 1)
             },
         )
         .expect("simulation");

@@ -44,17 +44,13 @@ fn refusal(e: &PlanError) -> String {
             ..
         } => format!("refused: wind check ({collided}/{lost}/{incomplete} of {runs})"),
         PlanError::Conflicts { count, .. } => format!("refused: {count} conflict(s)"),
-        other => {
-            let m = other.chain();
-            if m.contains("waypoints") {
-                "refused: route over the core's waypoint capacity".into()
-            } else if m.contains("endurance") {
-                "refused: endurance".into()
-            } else {
-                let short: String = m.chars().take(60).collect();
+        other => match other.refusal() {
+            plan::Refusal::Other => {
+                let short: String = other.chain().chars().take(60).collect();
                 format!("refused: {short}")
             }
-        }
+            kind => format!("refused: {kind}"),
+        },
     }
 }
 
@@ -99,23 +95,13 @@ fn main() {
                     let row = match plan::plan(&inputs) {
                         Err(e) => format!("{} | | | | | |", refusal(&e)),
                         Ok(p) => {
-                            let flown = fly::world(&p.obstacles_enu)
-                                .map_err(fly::FlyError::from)
-                                .and_then(|world| {
-                                    fly::fly(
-                                        p.blobs.clone(),
-                                        &world,
-                                        fly::FlyOptions {
-                                            runs,
-                                            seed: 2,
-                                            gps_cep_m: 2.0,
-                                            gust_accel: 0.0,
-                                            steady_wind: fly::steady_wind(&wind),
-                                            e_map_m: p.budget.e_map_m,
-                                            separation_m: p.onboard_separation_m,
-                                        },
-                                    )
-                                });
+                            let flown = fly::fly_plan(
+                                &p,
+                                fly::FlyOptions {
+                                    steady_wind: fly::steady_wind(&wind),
+                                    ..fly::FlyOptions::for_plan(&p, runs, 2)
+                                },
+                            );
                             match flown {
                                 Ok(v) => format!(
                                     "issued | {} | {} | {} | {:.1} | {:.1} |",

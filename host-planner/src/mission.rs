@@ -54,12 +54,100 @@ pub struct FleetContext<'a> {
 
 /// A blob that cannot be built: which vehicle and why.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("vehicle {vehicle}: {msg}")]
+#[error("vehicle {vehicle}: {problem}")]
 pub struct BlobError {
     /// Vehicle number (1-based, as in the file names).
     pub vehicle: usize,
     /// What is wrong.
-    pub msg: String,
+    #[source]
+    pub problem: BlobProblem,
+}
+
+/// Which route of a blob.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RouteKind {
+    /// The vehicle's own route.
+    Own,
+    /// The contingency route for the loss of a vehicle (0-based).
+    Contingency {
+        /// The lost vehicle, 0-based.
+        lost: usize,
+    },
+}
+
+impl std::fmt::Display for RouteKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Own => f.write_str("the route"),
+            Self::Contingency { lost } => write!(
+                f,
+                "the contingency route for the loss of vehicle {}",
+                lost + 1
+            ),
+        }
+    }
+}
+
+/// Why a blob cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BlobProblem {
+    /// A route has more waypoints than the core holds.
+    #[error(
+        "{route} has {waypoints} waypoints but the onboard core holds at most {MAX_WAYPOINTS} \
+         (sortie_core::config::MAX_WAYPOINTS); use more vehicles or fewer targets"
+    )]
+    RouteOverCapacity {
+        /// Which route.
+        route: RouteKind,
+        /// Its waypoints.
+        waypoints: usize,
+    },
+    /// The roadmap the vehicle needs does not fit onboard.
+    #[error(
+        "the roadmap nodes this vehicle needs ({needed}) exceed the onboard capacity of \
+         {MAX_NODES} nodes / {MAX_EDGES} edges (sortie_core::config); use more vehicles"
+    )]
+    RoadmapOverCapacity {
+        /// Nodes needed.
+        needed: usize,
+    },
+    /// More vehicles than the core knows.
+    #[error("a fleet of {vehicles} exceeds the core's {MAX_VEHICLES} vehicles (MAX_VEHICLES)")]
+    FleetOverCapacity {
+        /// Vehicles in the fleet.
+        vehicles: usize,
+    },
+    /// More altitude layers than the core holds.
+    #[error(
+        "{layers} altitude layers exceed the core's {MAX_LAYERS} (MAX_LAYERS); widen the layer spacing"
+    )]
+    LayersOverCapacity {
+        /// Layers asked for.
+        layers: usize,
+    },
+    /// The core's encoder refused the mission.
+    #[error("the core refuses to encode the blob: {0:?}")]
+    Encode(sortie_core::EncodeError),
+    /// The encoded blob does not decode.
+    #[error("the blob does not decode back: {0:?}")]
+    DecodeBack(sortie_core::DecodeError),
+    /// The blob decodes to something else.
+    #[error("the decoded blob differs from the encoded mission")]
+    RoundTripDiffers,
+    /// A stored contingency does not decode.
+    #[error("contingency {lost} does not decode: {error:?}")]
+    ContingencyDecode {
+        /// The lost vehicle, 0-based.
+        lost: usize,
+        /// The decoder's error.
+        error: sortie_core::DecodeError,
+    },
+    /// A stored contingency decodes to another route.
+    #[error("contingency for vehicle {} does not read back", .lost + 1)]
+    ContingencyDiffers {
+        /// The lost vehicle, 0-based.
+        lost: usize,
+    },
 }
 
 /// One encoded blob and what the report says about it.
@@ -79,29 +167,31 @@ pub struct Blob {
     pub contingencies: usize,
 }
 
-fn err(vehicle: usize, msg: impl Into<String>) -> BlobError {
+fn err(vehicle: usize, problem: BlobProblem) -> BlobError {
     BlobError {
         vehicle: vehicle + 1,
-        msg: msg.into(),
+        problem,
     }
 }
 
 /// Converts timed waypoints to the core's, with times shifted by `t0`.
 fn core_route(
     vehicle: usize,
-    what: &str,
+    route: RouteKind,
     wps: &[TimedWaypoint],
     t0: f64,
 ) -> Result<heapless::Vec<Waypoint, MAX_WAYPOINTS>, BlobError> {
-    if wps.len() > MAX_WAYPOINTS {
-        return Err(err(
+    let over = || {
+        err(
             vehicle,
-            format!(
-                "{what} has {} waypoints but the onboard core holds at most {MAX_WAYPOINTS} \
-                 (sortie_core::config::MAX_WAYPOINTS); use more vehicles or fewer targets",
-                wps.len()
-            ),
-        ));
+            BlobProblem::RouteOverCapacity {
+                route,
+                waypoints: wps.len(),
+            },
+        )
+    };
+    if wps.len() > MAX_WAYPOINTS {
+        return Err(over());
     }
     let mut out = heapless::Vec::new();
     for w in wps {
@@ -111,8 +201,7 @@ fn core_route(
             speed: w.speed as f32,
             half_width: w.half_width as f32,
         };
-        out.push(wp)
-            .map_err(|_| err(vehicle, format!("{what}: waypoint capacity exceeded")))?;
+        out.push(wp).map_err(|_| over())?;
     }
     Ok(out)
 }
@@ -199,11 +288,9 @@ fn onboard_roadmap(
     }
     Err(err(
         vehicle,
-        format!(
-            "the roadmap nodes this vehicle needs ({}) exceed the onboard capacity of {MAX_NODES} \
-             nodes / {MAX_EDGES} edges (sortie_core::config); use more vehicles",
-            needed.len()
-        ),
+        BlobProblem::RoadmapOverCapacity {
+            needed: needed.len(),
+        },
     ))
 }
 
@@ -217,22 +304,18 @@ pub fn build_blob(
 ) -> Result<Blob, BlobError> {
     let m = schedules.len();
     if m > MAX_VEHICLES {
-        return Err(err(
-            k,
-            format!("a fleet of {m} exceeds the core's {MAX_VEHICLES} vehicles (MAX_VEHICLES)"),
-        ));
+        return Err(err(k, BlobProblem::FleetOverCapacity { vehicles: m }));
     }
     if ctx.layers.len() > MAX_LAYERS {
         return Err(err(
             k,
-            format!(
-                "{} altitude layers exceed the core's {MAX_LAYERS} (MAX_LAYERS); widen the layer spacing",
-                ctx.layers.len()
-            ),
+            BlobProblem::LayersOverCapacity {
+                layers: ctx.layers.len(),
+            },
         ));
     }
     let own = &schedules[k];
-    let route = core_route(k, "the route", &own.waypoints, 0.0)?;
+    let route = core_route(k, RouteKind::Own, &own.waypoints, 0.0)?;
 
     // Layers: sorted ascending for the core; map planner layer ids to sorted indices.
     let mut order: Vec<usize> = (0..ctx.layers.len()).collect();
@@ -287,12 +370,7 @@ pub fn build_blob(
         let t0 = s.waypoints.first().map_or(0.0, |w| w.t);
         cont.push(Contingency {
             lost: *lost as u8,
-            route: core_route(
-                k,
-                &format!("the contingency route for the loss of vehicle {}", lost + 1),
-                &s.waypoints,
-                t0,
-            )?,
+            route: core_route(k, RouteKind::Contingency { lost: *lost }, &s.waypoints, t0)?,
         });
     }
 
@@ -313,11 +391,10 @@ pub fn build_blob(
     };
     let mut buf = vec![0u8; MAX_BLOB_BYTES];
     let len = core_mission::encode_with_contingencies(&mission, &cont, &mut buf)
-        .map_err(|e| err(k, format!("the core refuses to encode the blob: {e:?}")))?;
+        .map_err(|e| err(k, BlobProblem::Encode(e)))?;
     buf.truncate(len);
     // Decode every blob back before reporting success.
-    let back = core_mission::decode(&buf)
-        .map_err(|e| err(k, format!("the blob does not decode back: {e:?}")))?;
+    let back = core_mission::decode(&buf).map_err(|e| err(k, BlobProblem::DecodeBack(e)))?;
     let same = back.route == mission.route
         && back.layers == mission.layers
         && back.roadmap == mission.roadmap
@@ -325,16 +402,25 @@ pub fn build_blob(
         && back.origin == mission.origin
         && usize::from(back.contingencies.count) == cont.len();
     if !same {
-        return Err(err(k, "the decoded blob differs from the encoded mission"));
+        return Err(err(k, BlobProblem::RoundTripDiffers));
     }
     for c in &cont {
         let mut r = heapless::Vec::new();
-        let found = core_mission::contingency(&buf, &back, c.lost, &mut r)
-            .map_err(|e| err(k, format!("contingency {} does not decode: {e:?}", c.lost)))?;
+        let found = core_mission::contingency(&buf, &back, c.lost, &mut r).map_err(|error| {
+            err(
+                k,
+                BlobProblem::ContingencyDecode {
+                    lost: usize::from(c.lost),
+                    error,
+                },
+            )
+        })?;
         if !found || r != c.route {
             return Err(err(
                 k,
-                format!("contingency for vehicle {} does not read back", c.lost + 1),
+                BlobProblem::ContingencyDiffers {
+                    lost: usize::from(c.lost),
+                },
             ));
         }
     }

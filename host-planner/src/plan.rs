@@ -17,7 +17,7 @@ pub mod stages;
 #[cfg(test)]
 mod wind_tests;
 
-pub use error::PlanError;
+pub use error::{PlanError, Refusal};
 pub use inputs::{InputError, Inputs};
 pub use pipeline::{Plan, compute, plan};
 pub use request::{Division, Objective, PlanInputs, ProfileSpec, UnknownName, WIND_CHECK_RUNS};

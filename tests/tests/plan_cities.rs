@@ -74,21 +74,8 @@ fn check_city(seed: u64, profile: &str) {
         .collect();
     reasons.sort();
     reasons.dedup();
-    let world = fly::world(&p.obstacles_enu).unwrap();
-    let v = fly::fly(
-        p.blobs.clone(),
-        &world,
-        fly::FlyOptions {
-            runs,
-            seed: 2,
-            gps_cep_m: 2.0,
-            gust_accel: 0.0,
-            steady_wind: [0.0; 3],
-            e_map_m: p.budget.e_map_m,
-            separation_m: p.onboard_separation_m,
-        },
-    )
-    .unwrap_or_else(|e| panic!("city {seed} {profile}: cannot fly the plan: {e}\n  {how}"));
+    let v = fly::fly_plan(&p, fly::FlyOptions::for_plan(&p, runs, 2))
+        .unwrap_or_else(|e| panic!("city {seed} {profile}: cannot fly the plan: {e}\n  {how}"));
     eprintln!(
         "city {seed} {profile}: {} targets, {} refused ({}), {runs} runs: {} collided, {} lost \
          separation, {} incomplete, max cross-track {:.1} m",

@@ -95,19 +95,13 @@ fn check_plan(map: &str, profile: &str) {
         assert_eq!(m.route.len(), p.schedules[k].waypoints.len());
     }
     // Simulated flights at the budget's error levels.
-    let world = fly::world(&p.obstacles_enu).unwrap();
     let runs = runs();
-    let v = fly::fly(
-        p.blobs.clone(),
-        &world,
+    let v = fly::fly_plan(
+        &p,
         fly::FlyOptions {
-            runs,
-            seed: 11,
-            gps_cep_m: 2.0,
             gust_accel: 0.1,
-            steady_wind: [0.0; 3],
             e_map_m: budget_for(map).e_map(),
-            separation_m: p.onboard_separation_m,
+            ..fly::FlyOptions::for_plan(&p, runs, 11)
         },
     )
     .unwrap();

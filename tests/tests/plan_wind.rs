@@ -48,13 +48,9 @@ fn check_valid(p: &Plan, what: &str) {
 
 fn fly_options(p: &Plan, wind: &Wind, runs: u64) -> fly::FlyOptions {
     fly::FlyOptions {
-        runs,
-        seed: 11,
-        gps_cep_m: 2.0,
         gust_accel: 0.1,
         steady_wind: fly::steady_wind(wind),
-        e_map_m: p.budget.e_map_m,
-        separation_m: p.onboard_separation_m,
+        ..fly::FlyOptions::for_plan(p, runs, 11)
     }
 }
 
@@ -94,8 +90,7 @@ fn leeds_multirotors_in_a_west_wind_fly_their_schedules() {
     check_valid(&p, "wind 4 m/s from 270°");
 
     let runs = 20;
-    let world = fly::world(&p.obstacles_enu).unwrap();
-    let v = fly::fly(p.blobs.clone(), &world, fly_options(&p, &WEST_4, runs)).unwrap();
+    let v = fly::fly_plan(&p, fly_options(&p, &WEST_4, runs)).unwrap();
     assert_eq!(
         v.collision_runs, 0,
         "{} of {runs} runs came within e_map of an obstacle (min clearance {:.2} m)",
@@ -354,8 +349,7 @@ fn a_fixed_wing_plan_in_wind_is_flown_safely_or_refused() {
                     .expect("the wind check is recorded");
                 assert_eq!(check.wind, wind);
                 assert_eq!(check.runs, plan::WIND_CHECK_RUNS);
-                let world = fly::world(&p.obstacles_enu).unwrap();
-                let v = fly::fly(p.blobs.clone(), &world, fly_options(&p, &wind, 8)).unwrap();
+                let v = fly::fly_plan(&p, fly_options(&p, &wind, 8)).unwrap();
                 assert_eq!(
                     (v.collision_runs, v.separation_loss_runs, v.incomplete_runs),
                     (0, 0, 0),

@@ -70,18 +70,11 @@ fn demo_into(dir: &Path, out: &output::OutputDir, t0: Instant) -> anyhow::Result
     let mut files = p.files(&summary);
 
     let t_sim = Instant::now();
-    let world = fly::world(&p.obstacles_enu)?;
-    let verdict = fly::fly(
-        p.blobs.clone(),
-        &world,
+    let verdict = fly::fly_plan(
+        &p,
         fly::FlyOptions {
-            runs: RUNS,
-            seed: 1,
-            gps_cep_m: 2.0,
             gust_accel: 0.1,
-            steady_wind: [0.0; 3],
-            e_map_m: p.budget.e_map_m,
-            separation_m: p.onboard_separation_m,
+            ..fly::FlyOptions::for_plan(&p, RUNS, 1)
         },
     )?;
     let sim_s = t_sim.elapsed().as_secs_f64();

@@ -58,9 +58,12 @@ fn signed_area(r: &[[f64; 2]]) -> f64 {
         * 0.5
 }
 
+/// An edge of a ring, from its first point to its second.
+type Edge = [[f64; 2]; 2];
+
 /// The spikes of a ring (open form, no repeated points): for each vertex where the ring turns
 /// back on itself (see [`SPIKE_SIN`]), the vertex's index and the two edges at it.
-pub(crate) fn spikes(r: &[[f64; 2]]) -> Vec<(usize, [[f64; 2]; 2], [[f64; 2]; 2])> {
+pub(crate) fn spikes(r: &[[f64; 2]]) -> Vec<(usize, Edge, Edge)> {
     let n = r.len();
     if n < 3 {
         return Vec::new();
@@ -197,7 +200,7 @@ pub(crate) fn clean(exterior: &[[f64; 2]], holes: &[Vec<[f64; 2]>]) -> Result<Cl
     let mut walls: Vec<Vec<[f64; 2]>> = Vec::new();
     if signed_area(&ext).abs() >= DEGENERATE_AREA_M2 {
         for (i, e1, e2) in spikes(&ext) {
-            let len = |e: [[f64; 2]; 2]| (e[1][0] - e[0][0]).hypot(e[1][1] - e[0][1]);
+            let len = |e: Edge| (e[1][0] - e[0][0]).hypot(e[1][1] - e[0][1]);
             let length = len(e1).min(len(e2));
             notes.push(format!(
                 "outer ring turns straight back at vertex {i} (a spike {length:.1} m long): kept as a {SPIKE_WALL_M} m wall"

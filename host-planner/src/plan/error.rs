@@ -6,7 +6,7 @@ use super::report::{ConflictReport, Report};
 use super::stages::{
     RoadmapStageError, ScheduleError, SetupError, StopsError, TimesError, ToursError,
 };
-use crate::mission::BlobError;
+use crate::mission::{BlobError, BlobProblem};
 
 /// Why a plan could not be made. The message (with its sources) names the input and what is
 /// wrong.
@@ -85,5 +85,55 @@ impl PlanError {
     /// The message with every source, `outer: inner: …`, as the command prints it.
     pub fn chain(&self) -> String {
         crate::error_chain(self)
+    }
+
+    /// The kind of refusal, for tables that count refusals by reason.
+    pub fn refusal(&self) -> Refusal {
+        match self {
+            Self::WindNotHeld { .. } => Refusal::WindNotHeld,
+            Self::Conflicts { .. } => Refusal::Conflicts,
+            Self::Blobs(BlobError {
+                problem:
+                    BlobProblem::RouteOverCapacity { .. }
+                    | BlobProblem::RoadmapOverCapacity { .. }
+                    | BlobProblem::FleetOverCapacity { .. }
+                    | BlobProblem::LayersOverCapacity { .. },
+                ..
+            }) => Refusal::OnboardCapacity,
+            Self::Tours(ToursError::Endurance)
+            | Self::Schedules(ScheduleError::Endurance { .. }) => Refusal::Endurance,
+            Self::Times(TimesError::NoFeasibleTarget { .. }) => Refusal::NoFeasibleTarget,
+            _ => Refusal::Other,
+        }
+    }
+}
+
+/// What kind of refusal a [`PlanError`] is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Refusal {
+    /// The fleet did not hold its corridors in the plan's wind.
+    WindNotHeld,
+    /// Conflicts no reversal, layer or launch slot resolved.
+    Conflicts,
+    /// A route, the roadmap, the fleet or the layers exceed what the onboard core holds.
+    OnboardCapacity,
+    /// A tour is longer than the vehicle's endurance.
+    Endurance,
+    /// No target can be served safely.
+    NoFeasibleTarget,
+    /// Any other error (an input, a stage that failed).
+    Other,
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::WindNotHeld => "wind check",
+            Self::Conflicts => "unresolved conflicts",
+            Self::OnboardCapacity => "over the onboard core's capacity",
+            Self::Endurance => "endurance",
+            Self::NoFeasibleTarget => "no feasible target",
+            Self::Other => "other",
+        })
     }
 }

@@ -46,6 +46,28 @@ pub struct FlyOptions {
     pub separation_m: f64,
 }
 
+impl FlyOptions {
+    /// Options for flying `plan`: its map error and onboard separation, `runs` runs from
+    /// `seed`, GPS CEP 2 m (the paper's), calm air without gusts. Adjust the fields from there.
+    pub fn for_plan(plan: &super::Plan, runs: u64, seed: u64) -> Self {
+        Self {
+            runs,
+            seed,
+            gps_cep_m: 2.0,
+            gust_accel: 0.0,
+            steady_wind: [0.0; 3],
+            e_map_m: plan.budget.e_map_m,
+            separation_m: plan.onboard_separation_m,
+        }
+    }
+}
+
+/// Flies an issued plan's blobs among its own mapped obstacles.
+pub fn fly_plan(plan: &super::Plan, options: FlyOptions) -> Result<FlyVerdict, FlyError> {
+    let world = world(&plan.obstacles_enu)?;
+    fly(plan.blobs.clone(), &world, options)
+}
+
 /// The most vehicle-steps one campaign may simulate (runs × vehicles × control periods per
 /// run, each run lasting until `extra_time` after the latest planned arrival): 10¹⁰, about a
 /// quarter of an hour on two cores at the measured ~10⁷ vehicle-steps/s.
