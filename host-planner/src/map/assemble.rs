@@ -83,8 +83,10 @@ pub(crate) fn buildings(data: &OsmData) -> (Vec<RawFeature>, Vec<MapWarning>) {
             warnings.push(MapWarning::new(
                 &name,
                 format!(
-                    "{missing} of {} nodes missing from the extract: dropped",
-                    way.refs.len()
+                    "{missing} of {} nodes missing from the extract (cut by its edge): kept as the \
+                     polygon of its {} known nodes, closed straight between the ends",
+                    way.refs.len(),
+                    pts.len()
                 ),
             ));
         }
