@@ -152,27 +152,42 @@ impl Autopilot {
         if self.resume_pending {
             return;
         }
+        match self.wait_out_breach(t, since, level) {
+            BreachWait::Waiting => {}
+            BreachWait::BackInside => self.resume_pending = true,
+            BreachWait::OverLimit => {
+                self.breach_hold = false;
+                self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+            }
+        }
+    }
+
+    /// Where a breach being waited out since `since` (a hold, or a flight on) stands at `t`:
+    /// back inside the corridor (margin below `Warning`) for [`super::BREACH_RESUME_S`]
+    /// (logged as `BreachResume`), or still not after [`super::BREACH_HOLD_LIMIT_S`] (logged as
+    /// `BreachLimit`).
+    fn wait_out_breach(&mut self, t: f32, since: f32, level: MarginLevel) -> BreachWait {
         if level < MarginLevel::Warning {
             let inside = *self.inside_since.get_or_insert(t);
             if t - inside >= super::BREACH_RESUME_S - 1e-4 {
                 self.events
                     .push(t, EventKind::BreachResume { held: t - since });
-                self.resume_pending = true;
                 self.inside_since = None;
+                return BreachWait::BackInside;
             }
         } else {
             self.inside_since = None;
         }
-        if !self.resume_pending && t - since >= super::BREACH_HOLD_LIMIT_S {
+        if t - since >= super::BREACH_HOLD_LIMIT_S {
             self.events.push(
                 t,
                 EventKind::BreachLimit {
                     breaches: self.breaches,
                 },
             );
-            self.breach_hold = false;
-            self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+            return BreachWait::OverLimit;
         }
+        BreachWait::Waiting
     }
 
     /// The breach failsafe chose the hold: a fixed-wing whose hold circle would use more than
@@ -213,27 +228,16 @@ impl Autopilot {
             self.inside_since = None;
             return;
         }
-        if level < MarginLevel::Warning {
-            let inside = *self.inside_since.get_or_insert(t);
-            if t - inside >= super::BREACH_RESUME_S - 1e-4 {
-                self.events
-                    .push(t, EventKind::BreachResume { held: t - since });
+        match self.wait_out_breach(t, since, level) {
+            BreachWait::Waiting => {}
+            BreachWait::BackInside => {
                 self.fly_on_since = None;
-                self.inside_since = None;
                 self.breach_handled = false;
             }
-            return;
-        }
-        self.inside_since = None;
-        if t - since >= super::BREACH_HOLD_LIMIT_S {
-            self.events.push(
-                t,
-                EventKind::BreachLimit {
-                    breaches: self.breaches,
-                },
-            );
-            self.fly_on_since = None;
-            self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+            BreachWait::OverLimit => {
+                self.fly_on_since = None;
+                self.failsafe(FailsafeAction::ReturnToBase, t, pos, FallbackCause::Breach);
+            }
         }
     }
 
@@ -488,6 +492,16 @@ impl Autopilot {
             libm::atan2f(-self.hold_dir * heading.x, self.hold_dir * heading.y)
         };
     }
+}
+
+/// Where a breach being waited out stands.
+enum BreachWait {
+    /// Neither back inside long enough nor over the limit.
+    Waiting,
+    /// Back inside the corridor for `BREACH_RESUME_S`.
+    BackInside,
+    /// Still not back after `BREACH_HOLD_LIMIT_S`.
+    OverLimit,
 }
 
 fn heading_of(a: &Waypoint, b: &Waypoint) -> Vec2 {
