@@ -19,7 +19,14 @@ pub struct Approach {
     pub distance: f32,
     /// Time from now of that minimum, s.
     pub after: f32,
+    /// Whether the neighbour is changing altitude (vertical speed at least
+    /// [`CHANGING_LAYER_MPS`]): it is already getting out of the way.
+    pub changing_layer: bool,
 }
+
+/// Vertical speed from which a neighbour counts as changing layer, m/s (half the core's layer
+/// rate of 2 m/s).
+pub const CHANGING_LAYER_MPS: f32 = 1.0;
 
 /// Minimum over `τ ∈ [0, h]` of `|r + w·τ|`, and the `τ` where it occurs.
 pub fn closest_approach(r: &Vec3, w: &Vec3, h: f32) -> (f32, f32) {
@@ -87,6 +94,7 @@ pub fn predict(
                 vehicle,
                 distance,
                 after,
+                changing_layer: nvel.z.abs() >= CHANGING_LAYER_MPS,
             });
         }
     };

@@ -726,16 +726,20 @@ fn line_mission(id: u8, east: bool) -> Mission {
     m
 }
 
-#[test]
-fn two_cores_head_on_only_the_higher_id_changes_layer() {
-    let ms = [line_mission(0, true), line_mission(1, false)];
+/// Two cores flying `line_mission` head on with the prediction horizon `horizon`: each one's
+/// states, and the closest they came.
+fn head_on(horizon: f32) -> ([Vec<FlightState>; 2], f32, Vec<(f32, EventKind)>) {
+    let ms = [line_mission(0, true), line_mission(1, false)].map(|mut m| {
+        m.failsafe.horizon = horizon;
+        m
+    });
     let blobs: Vec<Vec<u8>> = ms.iter().map(|m| common::encode(m, &[])).collect();
     let mut aps: Vec<Autopilot> = blobs.iter().map(|b| Autopilot::from_blob(b)).collect();
     let mut vs: Vec<Eq4Vehicle> = ms
         .iter()
         .map(|m| Eq4Vehicle::new(m.route[0].pos, &m.profile))
         .collect();
-    let mut states: Vec<Vec<FlightState>> = vec![vec![PreFlight]; 2];
+    let mut states: [Vec<FlightState>; 2] = [vec![PreFlight], vec![PreFlight]];
     let mut min_d = f32::INFINITY;
     for k in 0..3000 {
         let t = k as f32 * 0.01;
@@ -763,14 +767,26 @@ fn two_cores_head_on_only_the_higher_id_changes_layer() {
         .sqrt();
         min_d = min_d.min(d);
     }
-    let ev: Vec<_> = aps[1].events().map(|e| (e.t, e.kind)).collect();
-    assert_eq!(states[0], [PreFlight, Follow, Done]);
-    assert_eq!(
-        states[1],
-        [PreFlight, Follow, Fallback, Follow, Done],
-        "{ev:?}"
-    );
+    let ev = aps[1].events().map(|e| (e.t, e.kind)).collect();
+    (states, min_d, ev)
+}
+
+#[test]
+fn two_cores_head_on_only_the_higher_id_changes_layer() {
+    let ([s0, s1], min_d, ev) = head_on(8.0);
+    assert_eq!(s0, [PreFlight, Follow, Done]);
+    assert_eq!(s1, [PreFlight, Follow, Fallback, Follow, Done], "{ev:?}");
     assert!(min_d >= 10.0, "separation {min_d}");
+}
+
+/// With a 1 s horizon (the planner's default) the conflict is first seen inside half the
+/// horizon, where the lower id would yield too; it sees the other already climbing and keeps
+/// its layer, so the two do not meet again at the fallback layer.
+#[test]
+fn two_cores_with_a_short_horizon_do_not_both_change_layer() {
+    let ([s0, s1], _, ev) = head_on(1.0);
+    assert_eq!(s0, [PreFlight, Follow, Done]);
+    assert_eq!(s1, [PreFlight, Follow, Fallback, Follow, Done], "{ev:?}");
 }
 
 /// docs/method.md, Onboard estimate: until the first fix is accepted the core neither trusts

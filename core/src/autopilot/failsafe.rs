@@ -424,7 +424,9 @@ impl Autopilot {
     /// Conflict → fallback layer and back. Two vehicles running this same core see the same
     /// conflict; if both changed layer they could meet again there. So the vehicle with the
     /// higher id yields first; the other yields too only if the conflict is still predicted
-    /// within half the horizon (the other vehicle did not move, e.g. it has no working core).
+    /// within half the horizon and the other is not changing altitude (it did not move, e.g.
+    /// it has no working core). Were both to climb at once, they would meet at the fallback
+    /// layer.
     pub(super) fn separation_logic(
         &mut self,
         t: f32,
@@ -433,7 +435,8 @@ impl Autopilot {
         approach: Option<separation::Approach>,
     ) {
         let yields = approach.is_some_and(|a| {
-            a.vehicle < self.mission.vehicle_id || a.after <= 0.5 * self.mission.failsafe.horizon
+            a.vehicle < self.mission.vehicle_id
+                || (a.after <= 0.5 * self.mission.failsafe.horizon && !a.changing_layer)
         });
         match (self.state, self.fallback) {
             (FlightState::Follow, _) if conflict && yields => {
