@@ -147,7 +147,7 @@ fn kirchberg_repairs_and_refuses_the_bad_features() {
     assert!(has("relation/318560", "missing"), "{:#?}", m.warnings);
     assert!(has("way/275490779", "refused"), "{:#?}", m.warnings);
     assert!(has("way/275490781", "self-crossing"), "{:#?}", m.warnings);
-    assert!(has("way/514007867", "tiny"), "{:#?}", m.warnings);
+    assert!(has("way/514007867", "spike"), "{:#?}", m.warnings);
     assert_targets("kirchberg", check_map("kirchberg.osm"), 10);
 }
 
