@@ -64,8 +64,16 @@ impl FlyOptions {
 
 /// Flies an issued plan's blobs among its own mapped obstacles.
 pub fn fly_plan(plan: &super::Plan, options: FlyOptions) -> Result<FlyVerdict, FlyError> {
-    let world = world(&plan.obstacles_enu)?;
-    fly(plan.blobs.clone(), &world, options)
+    fly_among(plan.blobs.clone(), &plan.obstacles_enu, options)
+}
+
+/// Flies `blobs` among the mapped obstacles `obstacles` (outer rings, ENU metres).
+pub fn fly_among(
+    blobs: Vec<Vec<u8>>,
+    obstacles: &[Vec<[f64; 2]>],
+    options: FlyOptions,
+) -> Result<FlyVerdict, FlyError> {
+    fly(blobs, &world(obstacles)?, options)
 }
 
 /// The most vehicle-steps one campaign may simulate (runs × vehicles × control periods per

@@ -180,7 +180,6 @@ fn check_wind(
     if setup.wind.is_calm() || runs == 0 {
         return Ok(None);
     }
-    let world = super::fly::world(obstacles_enu).map_err(|e| PlanError::WindCheck(e.into()))?;
     let options = super::fly::FlyOptions {
         runs,
         seed: inputs.request.seed,
@@ -190,7 +189,8 @@ fn check_wind(
         e_map_m: setup.budget.e_map_m,
         separation_m: blobs.onboard_separation_m,
     };
-    let v = super::fly::fly(blobs.blobs.clone(), &world, options).map_err(PlanError::WindCheck)?;
+    let v = super::fly::fly_among(blobs.blobs.clone(), obstacles_enu, options)
+        .map_err(PlanError::WindCheck)?;
     if v.collision_runs + v.separation_loss_runs + v.incomplete_runs > 0 {
         return Err(PlanError::WindNotHeld {
             speed: setup.wind.speed,
