@@ -30,6 +30,7 @@ use sortie_core::autopilot::{Autopilot, FlightState, MarginLevel, NeighbourRepor
 use sortie_core::config::{MAX_BLOB_BYTES, MAX_VEHICLES};
 use sortie_core::mission::{self, DecodeError, Mission, ValidationError};
 
+use crate::faults::{FaultCursor, FlightFaults, VehicleFaults};
 use crate::gps::{GpsConfig, GpsError};
 use crate::math::{V3, dot, from_f32, norm, scale, sub, to_f32};
 use crate::metrics::{AlarmsSeen, FleetMetrics, Transition, VehicleMetrics};
@@ -290,6 +291,18 @@ impl Fleet {
 /// Running state of one vehicle during a run.
 struct Flyer<'a> {
     entry: &'a Entry,
+    /// The true vehicle's limits (the mission's, with the fault model's time constant).
+    limits: VehicleLimits,
+    faults: Option<&'a VehicleFaults>,
+    cursor: FaultCursor,
+    /// Per true obstacle `[dx, dy, g]` (empty: as mapped).
+    shifts: &'a [[f64; 3]],
+    lost: bool,
+    max_core_xt: f64,
+    /// Onset of the margin alarm episode under way (level above normal).
+    margin_onset: Option<f64>,
+    min_cl_alarm: Option<f64>,
+    first_contact: Option<(f64, Option<f64>)>,
     autopilot: Box<Autopilot>,
     truth: VehicleState,
     gps: GpsError,
@@ -337,6 +350,8 @@ impl<'a> Flyer<'a> {
         dt: f64,
         world: &World,
         trace: Option<&TraceConfig>,
+        faults: Option<&'a VehicleFaults>,
+        shifts: &'a [[f64; 3]],
     ) -> Self {
         // One stream per vehicle id, so the input order does not change anyone's randomness.
         let mut rng = vehicle_rng(config.seed, usize::from(entry.mission.vehicle_id));
@@ -356,12 +371,28 @@ impl<'a> Flyer<'a> {
             .route
             .first()
             .map_or(0.0, |w| f64::from(w.speed));
-        let truth = VehicleState::new(start, scale(heading, speed0), heading, &entry.limits);
+        let mut limits = entry.limits;
+        if let Some(f) = faults
+            && f.tau_factor.is_finite()
+            && f.tau_factor > 0.0
+        {
+            limits.tau_v *= f.tau_factor;
+        }
+        let truth = VehicleState::new(start, scale(heading, speed0), heading, &limits);
         let autopilot = Box::new(Autopilot::new((*entry.mission).clone()));
         let state = autopilot.state();
         let cap = world.cap();
         Self {
             entry,
+            limits,
+            faults,
+            cursor: FaultCursor::default(),
+            shifts,
+            lost: false,
+            max_core_xt: 0.0,
+            margin_onset: None,
+            min_cl_alarm: None,
+            first_contact: None,
             autopilot,
             truth,
             gps,
@@ -421,9 +452,29 @@ impl<'a> Flyer<'a> {
         world: &World,
         due: bool,
     ) {
+        let mut fresh = true;
+        let mut command = None;
+        let mut offset = [0.0; 3];
+        if let Some(f) = self.faults {
+            let sf = self.cursor.at(f, t);
+            if sf.lost {
+                self.lose(t);
+                return;
+            }
+            if sf.jump {
+                self.gps.redraw_bias(&mut self.rng);
+            }
+            fresh = !sf.silent;
+            command = sf.command;
+            offset = sf.offset;
+        }
         let e = self.gps.error();
         let p = self.truth.position;
-        self.estimate = [p[0] + e[0], p[1] + e[1], p[2] + e[2]];
+        self.estimate = [
+            p[0] + e[0] + offset[0],
+            p[1] + e[1] + offset[1],
+            p[2] + e[2] + offset[2],
+        ];
         let velocity = if self.airborne {
             self.ground_velocity
         } else {
@@ -432,6 +483,8 @@ impl<'a> Flyer<'a> {
         let mut input = StepInput::new(t as f32, to_f32(self.estimate), to_f32(velocity));
         input.neighbours = neighbours;
         input.blob = &self.entry.blob;
+        input.fresh = fresh;
+        input.command = command;
         let out = self.autopilot.step(&input);
 
         if out.state != self.state {
@@ -480,6 +533,9 @@ impl<'a> Flyer<'a> {
             out.state,
             FlightState::Follow | FlightState::Hold | FlightState::Fallback
         );
+        if following {
+            self.max_core_xt = self.max_core_xt.max(f64::from(out.cross_track));
+        }
         self.sample::<TRACE>(t, &out.reference, following, config.skip_bounds, world);
         if TRACE {
             let next = self.rec.as_ref().is_some_and(|r| r.sample_next);
@@ -489,15 +545,10 @@ impl<'a> Flyer<'a> {
         }
 
         let wind = self.wind.wind(&config.wind);
-        self.truth.step(
-            from_f32(out.velocity_setpoint),
-            wind,
-            dt,
-            &self.entry.limits,
-        );
+        self.truth
+            .step(from_f32(out.velocity_setpoint), wind, dt, &self.limits);
         // |v_air| ≤ vmax and |w|₂ ≤ |w|₁ bound this step's displacement.
-        self.odometer +=
-            dt * (self.entry.limits.vmax + wind[0].abs() + wind[1].abs() + wind[2].abs());
+        self.odometer += dt * (self.limits.vmax + wind[0].abs() + wind[1].abs() + wind[2].abs());
         let acc2 = dot(self.truth.last_acceleration, self.truth.last_acceleration);
         self.max_acc2 = self.max_acc2.max(acc2);
         let s2 = dot(self.truth.air_velocity, self.truth.air_velocity);
@@ -550,22 +601,28 @@ impl<'a> Flyer<'a> {
         // Likewise the clearance is at least `cl_val − moved`. A traced run also queries whenever
         // the clearance could be below its collision-event threshold, so crossings are exact.
         let (dx, dy) = (pxy[0] - self.cl_at[0], pxy[1] - self.cl_at[1]);
+        // Queries also happen whenever the clearance could be below zero, so the first contact
+        // is exact.
         let slack = if TRACE {
-            self.cl_val - self.min_cl.max(self.cl_threshold)
+            self.cl_val - self.min_cl.max(self.cl_threshold).max(0.0)
         } else {
-            self.cl_val - self.min_cl
+            self.cl_val - self.min_cl.max(0.0)
         };
         if !skip
             || dx * dx + dy * dy > slack * slack
             || self.min_cl_t.is_none()
-            || (TRACE && slack < 0.0)
+            || slack < 0.0
         {
-            let v = world.clearance(pxy);
+            let v = world.clearance_shifted(pxy, self.shifts);
             self.cl_at = pxy;
             self.cl_val = v;
             if v < self.min_cl || self.min_cl_t.is_none() {
                 self.min_cl = self.min_cl.min(v);
                 self.min_cl_t = Some(t);
+                self.min_cl_alarm = self.margin_onset;
+            }
+            if v < 0.0 && self.first_contact.is_none() {
+                self.first_contact = Some((t, self.margin_onset));
             }
             if TRACE && let Some(r) = self.rec.as_mut() {
                 r.clearance(t, p, v, self.cl_threshold);
@@ -604,12 +661,15 @@ impl<'a> Flyer<'a> {
             margin: crate::trace::margin_name(out.alarms.margin),
             cross_track: self.entry.route.cross_track(p),
             core_cross_track: f64::from(out.cross_track),
-            clearance: world.clearance([p[0], p[1]]),
+            clearance: world.clearance_shifted([p[0], p[1]], self.shifts),
         });
     }
 
     fn count_alarms(&mut self, a: &sortie_core::autopilot::Alarms, t: f64) {
-        if a.margin != MarginLevel::Normal {
+        if a.margin == MarginLevel::Normal {
+            self.margin_onset = None;
+        } else {
+            self.margin_onset.get_or_insert(t);
             self.alarms.margin_steps += 1;
             self.alarms.margin_first.get_or_insert(t);
             self.margin_max = self.margin_max.max(a.margin);
@@ -631,6 +691,14 @@ impl<'a> Flyer<'a> {
         self.alarms.launch_held_steps += u64::from(a.launch_held);
         self.alarms.clock_refused_steps += u64::from(a.clock_refused);
         self.alarms.neighbour_rejected_steps += u64::from(a.neighbour_rejected);
+    }
+
+    /// The fault model removes the vehicle at `t`: it stops where it is, not completed.
+    fn lose(&mut self, t: f64) {
+        self.lost = true;
+        self.airborne = false;
+        self.stopped = true;
+        self.stop_t.get_or_insert(t);
     }
 
     fn finish(mut self, end_t: f64, min_sep2: f64, world: &World) -> VehicleMetrics {
@@ -676,13 +744,30 @@ impl<'a> Flyer<'a> {
             final_state: format!("{:?}", self.state),
             transitions: self.transitions,
             alarms: self.alarms,
+            lost: self.lost,
+            max_core_cross_track: self.max_core_xt,
+            first_contact_t: self.first_contact.map(|c| c.0),
+            contact_alarm_t: self.first_contact.and_then(|c| c.1),
+            min_clearance_alarm_t: self.min_cl_alarm,
         }
     }
 }
 
 /// Flies the fleet once over `world` and returns its metrics.
 pub fn run(fleet: &Fleet, world: &World, config: &SimConfig) -> FleetMetrics {
-    run_loop::<false>(fleet, world, config, None).0
+    run_loop::<false>(fleet, world, config, None, &FlightFaults::none()).0
+}
+
+/// Flies the fleet once with `faults` injected ([`crate::faults`]): the true obstacles moved by
+/// `faults.shifts` (the world must allow that much map error, [`World::with_map_error`]), each
+/// vehicle's time constant, fix outages, glitches, GPS jumps, loss and commands.
+pub fn run_faulted(
+    fleet: &Fleet,
+    world: &World,
+    config: &SimConfig,
+    faults: &FlightFaults,
+) -> FleetMetrics {
+    run_loop::<false>(fleet, world, config, None, faults).0
 }
 
 /// Flies the fleet once like [`run`] (the metrics are identical) and also records each
@@ -693,8 +778,19 @@ pub fn run_traced(
     config: &SimConfig,
     trace: &TraceConfig,
 ) -> Result<(FleetMetrics, FleetTrace), SimError> {
+    run_traced_faulted(fleet, world, config, trace, &FlightFaults::none())
+}
+
+/// [`run_traced`] with `faults` injected, as [`run_faulted`] flies them.
+pub fn run_traced_faulted(
+    fleet: &Fleet,
+    world: &World,
+    config: &SimConfig,
+    trace: &TraceConfig,
+    faults: &FlightFaults,
+) -> Result<(FleetMetrics, FleetTrace), SimError> {
     trace.validate()?;
-    let (metrics, vehicles) = run_loop::<true>(fleet, world, config, Some(trace));
+    let (metrics, vehicles) = run_loop::<true>(fleet, world, config, Some(trace), faults);
     let stride = trace.stride(fleet.period);
     Ok((
         metrics,
@@ -713,12 +809,14 @@ fn run_loop<const TRACE: bool>(
     world: &World,
     config: &SimConfig,
     trace: Option<&TraceConfig>,
+    faults: &FlightFaults,
 ) -> (FleetMetrics, Vec<VehicleTrace>) {
     let dt = fleet.period;
     let mut flyers: Vec<Flyer<'_>> = fleet
         .entries
         .iter()
-        .map(|e| Flyer::new(e, config, dt, world, trace))
+        .enumerate()
+        .map(|(i, e)| Flyer::new(e, config, dt, world, trace, faults.vehicles.get(i), &faults.shifts))
         .collect();
     let n = flyers.len();
     let end = fleet.planned_end() + config.extra_time.max(0.0);

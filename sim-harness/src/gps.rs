@@ -71,6 +71,8 @@ impl GpsConfig {
 #[derive(Debug, Clone, Copy)]
 pub struct GpsError {
     bias: V3,
+    /// Per-axis standard deviations of the bias.
+    bias_sigma: V3,
     noise: V3,
     /// `φ = exp(−T/τ)`.
     phi: f64,
@@ -90,6 +92,7 @@ impl GpsError {
         let frac = config.bias_fraction.clamp(0.0, 1.0);
         let axis = [sigma, sigma, sigma * config.vertical_ratio];
         let mut bias = [0.0; 3];
+        let mut bias_sigma = [0.0; 3];
         let mut noise = [0.0; 3];
         let mut drive = [0.0; 3];
         let steps_per_fix = if config.fix_period > dt {
@@ -106,6 +109,7 @@ impl GpsError {
         if enabled {
             for i in 0..3 {
                 let sb = axis[i] * frac.sqrt();
+                bias_sigma[i] = sb;
                 let sn = axis[i] * (1.0 - frac).sqrt();
                 bias[i] = sb * rng.sample::<f64, _>(StandardNormal);
                 noise[i] = sn * rng.sample::<f64, _>(StandardNormal);
@@ -114,6 +118,7 @@ impl GpsError {
         }
         Self {
             bias,
+            bias_sigma,
             noise,
             phi,
             drive,
@@ -131,6 +136,14 @@ impl GpsError {
             self.bias[1] + self.noise[1],
             self.bias[2] + self.noise[2],
         ]
+    }
+
+    /// A jump: the bias is drawn again from its distribution, at once (as when the receiver
+    /// changes the satellites of its solution). The error stays `N(0, σ²)` per axis.
+    pub fn redraw_bias<R: Rng>(&mut self, rng: &mut R) {
+        for i in 0..3 {
+            self.bias[i] = self.bias_sigma[i] * rng.sample::<f64, _>(StandardNormal);
+        }
     }
 
     /// Advances by one control period (a new fix every `steps_per_fix` periods).

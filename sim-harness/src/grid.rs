@@ -49,6 +49,9 @@ pub struct SegmentGrid {
     nx: usize,
     ny: usize,
     cap: f64,
+    /// How far each owner may be moved (displaced plus grown) by [`Self::signed_distance_shifted`]
+    /// and still be answered exactly, metres (0 for a plain grid).
+    slack: f64,
     closed: bool,
     /// CSR offsets into `items`, one per cell plus one.
     offsets: Vec<u32>,
@@ -63,6 +66,15 @@ impl SegmentGrid {
     /// not); `closed` says whether owners are closed rings (enables inside tests); `cell` is the
     /// requested cell size and `cap` the largest distance of interest, both metres.
     pub fn new(segments: &[Segment], closed: bool, cell: f64, cap: f64) -> Self {
+        Self::with_slack(segments, closed, cell, cap, 0.0)
+    }
+
+    /// Like [`Self::new`], but each cell also keeps the segments that could become the nearest
+    /// once every owner is displaced by `d` and grown by `g` with `|d| + g ≤ slack`: the cell's
+    /// lists keep every segment within `D + 2h + 2·slack` of its centre, so
+    /// [`Self::signed_distance_shifted`] is exact for such moves.
+    pub fn with_slack(segments: &[Segment], closed: bool, cell: f64, cap: f64, slack: f64) -> Self {
+        let slack = if slack.is_finite() { slack.max(0.0) } else { 0.0 };
         let mut segs = segments.to_vec();
         segs.sort_by_key(|s| s.owner); // stable: keeps the input order within an owner
         let cap = cap.max(0.0);
@@ -81,13 +93,13 @@ impl SegmentGrid {
             hi = [0.0; 2];
         }
         let mut cell = cell.max(1e-3);
-        let margin = cap + cell;
+        let margin = cap + 2.0 * slack + cell;
         let extent = [hi[0] - lo[0] + 2.0 * margin, hi[1] - lo[1] + 2.0 * margin];
         let area = extent[0] * extent[1];
         if area / (cell * cell) > MAX_CELLS as f64 {
             cell = (area / MAX_CELLS as f64).sqrt() * 1.01;
         }
-        let margin = cap + cell;
+        let margin = cap + 2.0 * slack + cell;
         let origin = [lo[0] - margin, lo[1] - margin];
         let nx = (((hi[0] - lo[0] + 2.0 * margin) / cell).ceil() as usize).max(1);
         let ny = (((hi[1] - lo[1] + 2.0 * margin) / cell).ceil() as usize).max(1);
@@ -97,6 +109,7 @@ impl SegmentGrid {
             nx,
             ny,
             cap,
+            slack,
             closed,
             offsets: vec![0; nx * ny + 1],
             items: Vec::new(),
@@ -158,7 +171,8 @@ impl SegmentGrid {
 
     fn fill_segments(&mut self, segs: &[Segment]) {
         let h = self.cell * std::f64::consts::FRAC_1_SQRT_2;
-        let reach = self.cap + h;
+        let reach = self.cap + h + self.slack;
+        let extra = 2.0 * self.slack;
         let ncell = self.nx * self.ny;
         // Pass 1: distance from each centre to its nearest segment (within reach).
         let mut nearest = vec![f64::INFINITY; ncell];
@@ -174,7 +188,7 @@ impl SegmentGrid {
                 }
             }
         }
-        let keep = |d: f64, dn: f64| d <= (dn + 2.0 * h).min(reach);
+        let keep = |d: f64, dn: f64| d <= (dn + 2.0 * h + extra).min(reach);
         // Pass 2: count; pass 3: fill, in owner order so each cell's list is sorted by owner.
         let mut count = vec![0u32; ncell + 1];
         for s in segs {
@@ -324,6 +338,68 @@ impl SegmentGrid {
         let d = best.sqrt();
         if inside { -d } else { d }
     }
+
+    /// Signed distance from `p` to the owners moved by `shifts` (`shifts[owner] = [dx, dy, g]`:
+    /// owner displaced by `(dx, dy)` and grown by `g`; owners beyond the slice stay put), clamped
+    /// to `[−cap, cap]`. Exact when every `|d| + g` is at most the grid's slack
+    /// ([`Self::with_slack`]). Each owner is signed on its own (inside: minus the distance to its
+    /// edge) and lowered by its growth; the smallest wins.
+    pub fn signed_distance_shifted(&self, p: [f64; 2], shifts: &[[f64; 3]]) -> f64 {
+        let fx = (p[0] - self.origin[0]) / self.cell;
+        let fy = (p[1] - self.origin[1]) / self.cell;
+        if !(fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64) {
+            return self.cap;
+        }
+        let (ix, iy) = (fx as usize, fy as usize);
+        let c = iy * self.nx + ix;
+        let items = &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize];
+        let anchor = self.anchor(ix, iy);
+        let ins: &[u32] = if self.closed {
+            &self.inside[self.inside_offsets[c] as usize..self.inside_offsets[c + 1] as usize]
+        } else {
+            &[]
+        };
+        let mut best = self.cap;
+        let mut nearest = self.cap;
+        let mut deep_inside = false;
+        let (mut i, mut j) = (0, 0);
+        while i < items.len() {
+            let owner = items[i].owner;
+            let [dx, dy, g] = shifts.get(owner as usize).copied().unwrap_or([0.0; 3]);
+            let q = [p[0] - dx, p[1] - dy];
+            let mut d2 = f64::INFINITY;
+            let mut parity = false;
+            while i < items.len() && items[i].owner == owner {
+                let s = &items[i];
+                d2 = d2.min(dist2_point_segment(q, s.a, s.b));
+                if self.closed {
+                    parity ^= segments_cross(anchor, q, s.a, s.b);
+                }
+                i += 1;
+            }
+            while j < ins.len() && ins[j] < owner {
+                deep_inside = true; // anchor inside an owner with no edge near: so is q
+                j += 1;
+            }
+            let anchor_in = j < ins.len() && ins[j] == owner;
+            if anchor_in {
+                j += 1;
+            }
+            let d = d2.sqrt();
+            nearest = nearest.min(d);
+            let signed = if self.closed && parity != anchor_in {
+                -d
+            } else {
+                d
+            };
+            best = best.min(signed - g);
+        }
+        deep_inside |= j < ins.len();
+        if deep_inside {
+            best = best.min(-nearest);
+        }
+        best.clamp(-self.cap, self.cap)
+    }
 }
 
 /// Brute-force signed distance (reference for tests): even–odd per owner over all segments.
@@ -392,6 +468,53 @@ mod tests {
                 (want - got).abs() < 1e-9,
                 "at {p:?}: grid {got}, brute {want}"
             );
+        }
+    }
+
+    #[test]
+    fn shifted_owners_match_brute_force() {
+        let segs = world();
+        let slack = 6.0;
+        let grid = SegmentGrid::with_slack(&segs, true, 2.5, 15.0, slack);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..200 {
+            // Each owner moved by |d| + g = slack in a random direction.
+            let shifts: Vec<[f64; 3]> = (0..3)
+                .map(|_| {
+                    let u: f64 = rng.random_range(0.0..1.0);
+                    let a: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+                    let d = slack * (1.0 - u);
+                    [d * a.cos(), d * a.sin(), slack * u]
+                })
+                .collect();
+            for _ in 0..100 {
+                let p = [rng.random_range(-25.0..80.0), rng.random_range(-25.0..45.0)];
+                let want = (0..3u32)
+                    .map(|o| {
+                        let [dx, dy, g] = shifts[o as usize];
+                        let moved: Vec<Segment> = segs
+                            .iter()
+                            .filter(|s| s.owner == o)
+                            .map(|s| Segment {
+                                a: [s.a[0] + dx, s.a[1] + dy],
+                                b: [s.b[0] + dx, s.b[1] + dy],
+                                owner: o,
+                            })
+                            .collect();
+                        brute_signed_distance(&moved, true, p) - g
+                    })
+                    .fold(f64::INFINITY, f64::min)
+                    .clamp(-15.0, 15.0);
+                let got = grid.signed_distance_shifted(p, &shifts);
+                assert!(
+                    (want - got).abs() < 1e-9,
+                    "at {p:?} shifts {shifts:?}: grid {got}, brute {want}"
+                );
+            }
+        }
+        // No shifts: the plain distance wherever the owners do not overlap.
+        for p in [[30.0, 12.0], [2.0, 2.0], [6.5, 4.5], [60.0, -20.0]] {
+            assert!((grid.signed_distance_shifted(p, &[]) - grid.signed_distance(p)).abs() < 1e-12);
         }
     }
 

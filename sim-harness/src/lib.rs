@@ -7,11 +7,12 @@
 //! clearance query). [`fleet`] flies one or many vehicles lock-step at the control period, each
 //! with its own `sortie_core::autopilot::Autopilot` (the harness never re-implements the
 //! controller), and [`metrics`] says what happened; [`trace`] records, on request, what each
-//! vehicle did over time. [`montecarlo`] runs campaigns in parallel.
+//! vehicle did over time; [`faults`] injects the verification campaign's errors and faults. [`montecarlo`] runs campaigns in parallel.
 //!
 //! Everything random comes from one seed per run ([`seed`]): same inputs and seed, same metrics.
 #![warn(missing_docs)]
 
+pub mod faults;
 pub mod fil;
 pub mod fleet;
 pub mod gps;
@@ -29,7 +30,8 @@ pub mod vehicle;
 pub mod wind;
 pub mod world;
 
-pub use fleet::{Fleet, SimConfig, SimError, run, run_traced};
+pub use faults::{ErrorModel, FlightFaults};
+pub use fleet::{Fleet, SimConfig, SimError, run, run_faulted, run_traced, run_traced_faulted};
 pub use gps::GpsConfig;
 pub use metrics::{FleetMetrics, VehicleMetrics};
 pub use montecarlo::{Campaign, monte_carlo};

@@ -96,6 +96,17 @@ pub struct VehicleMetrics {
     pub transitions: Vec<Transition>,
     /// Alarms raised.
     pub alarms: AlarmsSeen,
+    /// Whether the fault model removed the vehicle during the run ([`crate::faults`]).
+    pub lost: bool,
+    /// Largest cross-track error the core itself estimated against its active route while
+    /// following it, m (what the margin monitor sees).
+    pub max_core_cross_track: f64,
+    /// First time the true clearance fell below zero (contact with a true obstacle), s.
+    pub first_contact_t: Option<f64>,
+    /// Onset of the margin alarm (level above normal) that was up at the first contact, s.
+    pub contact_alarm_t: Option<f64>,
+    /// Onset of the margin alarm that was up at the closest approach (`min_clearance_t`), s.
+    pub min_clearance_alarm_t: Option<f64>,
 }
 
 /// Metrics of one run of the fleet.
@@ -147,8 +158,9 @@ impl FleetMetrics {
             .reduce(f64::max)
     }
 
-    /// Whether every vehicle completed its route.
+    /// Whether every vehicle completed its route (a vehicle the fault model removed does not
+    /// count against it).
     pub fn all_completed(&self) -> bool {
-        self.vehicles.iter().all(|v| v.completed)
+        self.vehicles.iter().all(|v| v.completed || v.lost)
     }
 }

@@ -80,6 +80,7 @@ pub enum WorldError {
 pub struct World {
     obstacles: Vec<Obstacle>,
     grid: SegmentGrid,
+    map_error: f64,
 }
 
 impl World {
@@ -89,11 +90,23 @@ impl World {
         Self {
             obstacles: Vec::new(),
             grid: SegmentGrid::new(&[], true, opts.cell, opts.cap),
+            map_error: 0.0,
         }
     }
 
     /// Checks the obstacles and builds the clearance grid.
     pub fn new(obstacles: Vec<Obstacle>, options: WorldOptions) -> Result<Self, WorldError> {
+        Self::with_map_error(obstacles, options, 0.0)
+    }
+
+    /// Like [`Self::new`], and also answers [`Self::clearance_shifted`] exactly for obstacles
+    /// each displaced by `d` and grown by `g` with `|d| + g ≤ map_error` metres (the true world
+    /// of a map drawn with that error).
+    pub fn with_map_error(
+        obstacles: Vec<Obstacle>,
+        options: WorldOptions,
+        map_error: f64,
+    ) -> Result<Self, WorldError> {
         let ok = |v: f64| v.is_finite() && v > 0.0;
         if !ok(options.cell) || !ok(options.cap) {
             return Err(WorldError::BadOptions);
@@ -132,8 +145,12 @@ impl World {
                 }
             }
         }
-        let grid = SegmentGrid::new(&segs, true, options.cell, options.cap);
-        Ok(Self { obstacles, grid })
+        let grid = SegmentGrid::with_slack(&segs, true, options.cell, options.cap, map_error);
+        Ok(Self {
+            obstacles,
+            grid,
+            map_error: map_error.max(0.0),
+        })
     }
 
     /// The obstacles.
@@ -146,6 +163,22 @@ impl World {
     #[inline]
     pub fn clearance(&self, p: [f64; 2]) -> f64 {
         self.grid.signed_distance(p)
+    }
+
+    /// Signed clearance of `p` from the obstacles moved by `shifts` (`shifts[i] = [dx, dy, g]`:
+    /// obstacle `i` displaced by `(dx, dy)` and grown by `g`), clamped to `±cap`; exact while
+    /// every `|d| + g` is within [`Self::map_error`].
+    #[inline]
+    pub fn clearance_shifted(&self, p: [f64; 2], shifts: &[[f64; 3]]) -> f64 {
+        if shifts.is_empty() {
+            return self.grid.signed_distance(p);
+        }
+        self.grid.signed_distance_shifted(p, shifts)
+    }
+
+    /// How far [`Self::clearance_shifted`] may move an obstacle and stay exact, m.
+    pub fn map_error(&self) -> f64 {
+        self.map_error
     }
 
     /// The clamp of [`Self::clearance`].
