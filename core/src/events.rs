@@ -97,7 +97,8 @@ pub enum EventKind {
         /// Path length, m.
         length: f32,
     },
-    /// No return-to-base route could be planned; holding instead.
+    /// No return-to-base route could be planned: after a lost link the route is followed on (it
+    /// ends at the base), otherwise the vehicle holds where it is.
     ReturnFailed,
     /// A command was refused in the current state.
     CommandRejected,

@@ -14,6 +14,7 @@ mod pipeline;
 pub mod report;
 mod request;
 pub mod stages;
+pub mod verify;
 #[cfg(test)]
 mod wind_tests;
 

@@ -366,7 +366,13 @@ mod tests {
         for k in 0..70 {
             let t = f64::from(k) * 0.1;
             let s = c.at(&v, t);
-            seen.push((s.silent, s.offset[0] > 0.0, s.jump, s.command.is_some(), s.lost));
+            seen.push((
+                s.silent,
+                s.offset[0] > 0.0,
+                s.jump,
+                s.command.is_some(),
+                s.lost,
+            ));
         }
         let silent: Vec<usize> = (0..70).filter(|&k| seen[k].0).collect();
         assert_eq!(silent.first(), Some(&10));

@@ -821,7 +821,8 @@ mod tests {
             lost_after > timeout && lost_after <= timeout + 2.0 * dt,
             "link lost {lost_after} s after the last position"
         );
-        // The demo mission carries no roadmap, so the core's return fails and it holds.
+        // The demo mission carries no roadmap, so the core's return fails and it keeps flying
+        // its route (which ends at the base) on dead reckoning rather than circling.
         assert!(
             f.texts
                 .iter()
@@ -829,7 +830,11 @@ mod tests {
             "{:?}",
             &f.texts
         );
-        assert_eq!(f.final_state, FlightState::Hold, "{:?}", &f.texts);
+        assert!(
+            !f.texts.iter().any(|(_, t)| t.contains("to: Hold")),
+            "{:?}",
+            &f.texts
+        );
         assert!(!f.touched());
     }
 

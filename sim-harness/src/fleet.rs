@@ -468,19 +468,22 @@ impl<'a> Flyer<'a> {
             command = sf.command;
             offset = sf.offset;
         }
+        // The estimate (what the vehicle reports, and the GPS error measured) is truth + GPS
+        // error; a glitch offsets only the fix given to the core, whose gate should reject it.
         let e = self.gps.error();
         let p = self.truth.position;
-        self.estimate = [
-            p[0] + e[0] + offset[0],
-            p[1] + e[1] + offset[1],
-            p[2] + e[2] + offset[2],
+        self.estimate = [p[0] + e[0], p[1] + e[1], p[2] + e[2]];
+        let fix = [
+            self.estimate[0] + offset[0],
+            self.estimate[1] + offset[1],
+            self.estimate[2] + offset[2],
         ];
         let velocity = if self.airborne {
             self.ground_velocity
         } else {
             [0.0; 3]
         };
-        let mut input = StepInput::new(t as f32, to_f32(self.estimate), to_f32(velocity));
+        let mut input = StepInput::new(t as f32, to_f32(fix), to_f32(velocity));
         input.neighbours = neighbours;
         input.blob = &self.entry.blob;
         input.fresh = fresh;
@@ -608,11 +611,7 @@ impl<'a> Flyer<'a> {
         } else {
             self.cl_val - self.min_cl.max(0.0)
         };
-        if !skip
-            || dx * dx + dy * dy > slack * slack
-            || self.min_cl_t.is_none()
-            || slack < 0.0
-        {
+        if !skip || dx * dx + dy * dy > slack * slack || self.min_cl_t.is_none() || slack < 0.0 {
             let v = world.clearance_shifted(pxy, self.shifts);
             self.cl_at = pxy;
             self.cl_val = v;
@@ -816,7 +815,17 @@ fn run_loop<const TRACE: bool>(
         .entries
         .iter()
         .enumerate()
-        .map(|(i, e)| Flyer::new(e, config, dt, world, trace, faults.vehicles.get(i), &faults.shifts))
+        .map(|(i, e)| {
+            Flyer::new(
+                e,
+                config,
+                dt,
+                world,
+                trace,
+                faults.vehicles.get(i),
+                &faults.shifts,
+            )
+        })
         .collect();
     let n = flyers.len();
     let end = fleet.planned_end() + config.extra_time.max(0.0);

@@ -74,7 +74,11 @@ impl SegmentGrid {
     /// lists keep every segment within `D + 2h + 2·slack` of its centre, so
     /// [`Self::signed_distance_shifted`] is exact for such moves.
     pub fn with_slack(segments: &[Segment], closed: bool, cell: f64, cap: f64, slack: f64) -> Self {
-        let slack = if slack.is_finite() { slack.max(0.0) } else { 0.0 };
+        let slack = if slack.is_finite() {
+            slack.max(0.0)
+        } else {
+            0.0
+        };
         let mut segs = segments.to_vec();
         segs.sort_by_key(|s| s.owner); // stable: keeps the input order within an owner
         let cap = cap.max(0.0);

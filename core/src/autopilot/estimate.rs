@@ -176,6 +176,7 @@ impl Autopilot {
         let t = input.t;
         if self.link_lost {
             self.link_lost = false;
+            self.return_refused = false;
             self.events.push(t, EventKind::LinkRestored);
         }
         self.gate.rejecting = false;

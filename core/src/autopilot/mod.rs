@@ -111,6 +111,9 @@ pub struct Autopilot {
     fly_on_since: Option<f32>,
     /// Mission time since which a breach hold has been back inside the corridor.
     inside_since: Option<f32>,
+    /// The lost-link return to base could not be planned: the vehicle keeps flying its route
+    /// (which ends at the base) until the link is back, instead of asking again every step.
+    return_refused: bool,
     /// Breaches that ended in a hold this flight.
     breaches: u8,
     /// Whether the reference altitude is overridden by the fallback layer.
@@ -178,6 +181,7 @@ impl Autopilot {
             breach_since: None,
             breach_hold: false,
             fly_on_since: None,
+            return_refused: false,
             inside_since: None,
             breaches: 0,
             layer_override: false,
@@ -243,6 +247,7 @@ impl Autopilot {
         self.breach_hold = false;
         self.fly_on_since = None;
         self.inside_since = None;
+        self.return_refused = false;
         self.breaches = 0;
         self.layer_override = false;
         self.link_lost = false;
@@ -352,7 +357,7 @@ impl Autopilot {
         self.try_resume(t);
 
         // 3. Link-loss failsafe.
-        if self.link_lost && self.is_flying_route() {
+        if self.link_lost && self.is_flying_route() && !self.return_refused {
             let action = self.mission.failsafe.on_lost_link;
             self.failsafe(action, t, &pos, FallbackCause::Breach);
         }

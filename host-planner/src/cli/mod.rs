@@ -11,6 +11,7 @@ mod roadmap;
 mod simulate;
 mod tsp;
 mod values;
+mod verify;
 
 /// Plan, check and simulate collision-free UAV surveillance missions.
 #[derive(Debug, Parser)]
@@ -32,6 +33,9 @@ enum Command {
     Demo(demo::Args),
     /// Fly mission blobs (or a plan directory) in the simulation harness and report metrics.
     Simulate(simulate::Args),
+    /// Fly a plan many times with every error source at S × its budget and faults injected, and
+    /// write a report.
+    Verify(verify::Args),
     /// Print what a mission blob holds.
     Inspect(inspect::Args),
     /// Write the generated city map of a seed as GeoJSON (for `sortie plan --map`).
@@ -46,6 +50,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Plan(a) => plan::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Verify(a) => verify::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::GenCity(a) => gen_city::run(a),
     }

@@ -74,6 +74,17 @@ pub struct Args {
     /// from another plan.
     #[arg(long)]
     partial: bool,
+    /// Plan-directory mode: fly `sortie verify`'s scenario at scale S (every error source at S
+    /// times its budget, one vehicle and one link lost) instead of the budget-level runs;
+    /// `--cep`, `--gust` do not apply.
+    #[arg(long, value_name = "S")]
+    scale: Option<f64>,
+    /// With --scale: fly only flight I of the campaign with base seed --seed (a replay of
+    /// `sortie verify`'s flight I), with --trace if given.
+    #[arg(long, value_name = "I", requires = "scale")]
+    run: Option<u64>,
+    #[command(flatten)]
+    model: super::verify::ModelArgs,
 }
 
 /// Refuses a trace target that cannot or must not be written, before any work is done.
@@ -233,6 +244,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         check_trace_target(path, args.force)?;
         check_trace_not_input(path, &args.blobs, dir_mode)?;
     }
+    let model_set = args.model.no_gps_events
+        || args.model.no_turbulence
+        || args.model.no_vehicle_loss
+        || args.model.no_lost_link;
+    if args.scale.is_none() && model_set {
+        bail!(
+            "--no-gps-events, --no-turbulence, --no-vehicle-loss and --no-lost-link need --scale"
+        );
+    }
+    if args.scale.is_some() && !dir_mode {
+        bail!("--scale flies a plan directory (`sortie simulate DIR --scale S`), not blobs");
+    }
+    if let Some(scale) = args.scale {
+        return simulate_scenario(&args, scale);
+    }
     if dir_mode {
         return simulate_dir(&args);
     }
@@ -312,6 +338,91 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "{}",
             report::metrics_table(&metrics, &names, !world.obstacles().is_empty())
         );
+    }
+    Ok(())
+}
+
+/// `sortie simulate <DIR> --scale S`: flights of `sortie verify`'s campaign (all of `--runs`,
+/// or `--run I` alone), through the same engine.
+fn simulate_scenario(args: &Args, scale: f64) -> anyhow::Result<()> {
+    use sortie_planner::plan::fly;
+    use sortie_planner::plan::verify::Campaign;
+    let dir = &args.blobs[0];
+    let d = fly::load_plan_dir(dir, !args.partial)?;
+    for note in &d.unchecked {
+        eprintln!("note: {}: {note}", dir.display());
+    }
+    let wind = super::verify::steady_wind(args.wind, d.wind);
+    let (first, count) = match args.run {
+        Some(i) => (i, 1),
+        None => (0, args.runs),
+    };
+    if args.trace.is_some() && args.run.is_none() && args.runs > 1 {
+        bail!("--scale --trace: trace one flight, chosen with --run I");
+    }
+    let flights = first.checked_add(count).context("--run: too large")?;
+    let options = args.model.options(flights, scale, args.seed, wind);
+    let campaign = Campaign::new(d.blobs, &d.obstacles_enu, options)?;
+    let t0 = Instant::now();
+    let records: Vec<_> = if let Some(path) = &args.trace {
+        let (record, run) = campaign.traced(first, args.trace_every)?;
+        let frames = vec![d.frame; campaign.fleet().len()];
+        let ctx = TraceContext {
+            frames: &frames,
+            files: &[],
+            obstacles: true,
+        };
+        write_trace(
+            path,
+            args.force,
+            std::slice::from_ref(&run),
+            &ctx,
+            args.json,
+        )?;
+        vec![record]
+    } else {
+        use rayon::prelude::*;
+        (first..flights)
+            .into_par_iter()
+            .map(|i| campaign.flight(i))
+            .collect()
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&records)?);
+    } else {
+        println!(
+            "{}: {} flight(s) of the verification scenario at S = {scale} (seed {}) in {secs:.2} s",
+            dir.display(),
+            records.len(),
+            args.seed
+        );
+        for r in &records {
+            println!(
+                "  flight {:>6} seed {:>20}: true clearance {:>7.2} m (vehicle {} at {}), separation {}, lost vehicle {}, lost link {}{}{}",
+                r.index,
+                r.seed,
+                r.min_clearance,
+                r.min_clearance_vehicle,
+                r.min_clearance_t
+                    .map_or("–".into(), |t| format!("{t:.1} s")),
+                r.min_separation
+                    .map_or("n/a".into(), |s| format!("{s:.2} m")),
+                r.lost_vehicle.map_or("–".into(), |k| k.to_string()),
+                r.lost_link_vehicle.map_or("–".into(), |k| k.to_string()),
+                if r.contact_t.is_some() {
+                    ", CONTACT"
+                } else {
+                    ""
+                },
+                if r.incomplete { ", incomplete" } else { "" },
+            );
+        }
+    }
+    let contacts = records.iter().filter(|r| r.contact_t.is_some()).count();
+    let losses = records.iter().filter(|r| r.separation_loss).count();
+    if contacts > 0 || losses > 0 {
+        bail!("{contacts} flight(s) touched a true obstacle and {losses} lost separation");
     }
     Ok(())
 }

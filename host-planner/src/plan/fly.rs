@@ -846,15 +846,16 @@ fn plan_wind(path: &Path, v: &serde_json::Value) -> Result<Option<Wind>, PlanDir
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::mission::{FleetContext, build_blob, core_profile};
     use crate::plan::fleet::{schedule_fleet, tests as ft};
     use crate::timing::profile::VehicleProfile;
     use sortie_core::mission::{ErrorBudget, FailsafeConfig, GeoOrigin};
 
-    #[test]
-    fn quadrant_fleet_flies_without_collision_or_separation_loss() {
+    /// Four fixed-wings on the quadrant tours, and one 12.5 m square building in the middle of
+    /// every grid cell, 23.75 m from the edges: et1 (13.75) + the edges' stated clearance (10).
+    pub(crate) fn quadrant_plan() -> (Vec<Vec<u8>>, Vec<Vec<[f64; 2]>>) {
         let (r, base, tours) = ft::quadrant_tours();
         let p = VehicleProfile::fixed_wing();
         let setup = ft::setup(&r, &p, base);
@@ -884,8 +885,6 @@ mod tests {
         let blobs: Vec<Vec<u8>> = (0..4)
             .map(|k| build_blob(&ctx, &fp.schedules, k, &[]).unwrap().bytes)
             .collect();
-        // One 12 m square building in the middle of every grid cell: 23.75 m from the edges,
-        // i.e. et1 (13.75) + the edges' stated clearance (10).
         let mut obstacles = Vec::new();
         for j in 0..6 {
             for i in 0..6 {
@@ -898,6 +897,12 @@ mod tests {
                 ]);
             }
         }
+        (blobs, obstacles)
+    }
+
+    #[test]
+    fn quadrant_fleet_flies_without_collision_or_separation_loss() {
+        let (blobs, obstacles) = quadrant_plan();
         let w = world(&obstacles).unwrap();
         let blobs_again = blobs.clone();
         let v = fly(
