@@ -97,8 +97,8 @@ pub enum EventKind {
         /// Path length, m.
         length: f32,
     },
-    /// No return-to-base route could be planned: after a lost link the route is followed on (it
-    /// ends at the base), otherwise the vehicle holds where it is.
+    /// No return-to-base route could be planned: a vehicle following its route follows it on (it
+    /// ends at the base); one that was not holds where it is.
     ReturnFailed,
     /// A command was refused in the current state.
     CommandRejected,

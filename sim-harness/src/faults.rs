@@ -12,8 +12,8 @@
 //!   50–500 m off for 0.2–1 s, which the core's innovation gate must reject), each at `S` events
 //!   per [`EVENT_MINUTES`] minutes per vehicle on average;
 //! * **wind**: the plan's steady wind, the paper's gust at `S · a_w` pushing to a random side,
-//!   and turbulence with MIL-F-8785C low-altitude intensities for a [`TURBULENCE_W20`] wind,
-//!   scaled by `S`;
+//!   and turbulence with MIL-F-8785C low-altitude length scales, at `S` times the budget's
+//!   intensity ([`budget_turbulence`]);
 //! * **vehicle**: the true velocity time constant `τ_v` jittered uniformly by `±0.2 · S`;
 //! * **loss**: one vehicle (fleets of two or more) removed at a random time; the others are told
 //!   [`DETECTION_DELAY_S`] later (`Command::VehicleLost`) and fly their contingency;
@@ -30,9 +30,9 @@ use crate::wind::{GustConfig, GustSide, TurbulenceConfig, WindConfig};
 
 /// Mean time between GPS events of one kind per vehicle at `S = 1`, minutes.
 pub const EVENT_MINUTES: f64 = 2.0;
-/// Wind at 20 ft whose MIL-F-8785C low-altitude turbulence is the `S = 1` level, m/s (15 kt,
-/// the specification's "light" turbulence).
-pub const TURBULENCE_W20: f64 = 7.7;
+/// After a lost link ends, how long a contact still counts as one of the dead reckoning (the
+/// vehicle returning to its corridor), s.
+pub const LINK_RECOVERY_S: f64 = 5.0;
 /// Time from a vehicle's loss to the others' `VehicleLost` command, s.
 pub const DETECTION_DELAY_S: f64 = 2.0;
 /// The RNG stream of a flight's fault draws (vehicle streams are their ids, below 16).
@@ -59,6 +59,28 @@ pub struct ErrorModel {
     pub lost_link: bool,
 }
 
+/// The turbulence the error budget covers, for a vehicle flying at `airspeed` at `altitude`:
+/// MIL-F-8785C low-altitude length scales, and the horizontal intensity `σ_u` at which the
+/// 1-σ change of the turbulent wind over the paper's gust duration `D` displaces the vehicle,
+/// uncorrected, as far as the budget's gust does (`½ a_w D²`, 1.25 m): with the first-order
+/// correlation `τ = L_u / V`, the wind changes by `σ_u √(2(1 − e^(−D/τ)))` over `D`, and a ramp
+/// to that change displaces by half of it times `D`, so `σ_u = a_w D / √(2(1 − e^(−D/τ)))`
+/// (≈ 0.75 m/s at 30 m and 7.5 m/s). The vertical intensity keeps the specification's ratio to
+/// the horizontal.
+pub fn budget_turbulence(airspeed: f64, altitude: f64) -> TurbulenceConfig {
+    let shape = TurbulenceConfig::low_altitude(10.0, altitude, airspeed);
+    let g = GustConfig::PAPER;
+    let tau = shape.length_horizontal / shape.airspeed.max(1.0);
+    let change = (2.0 * (1.0 - (-g.duration / tau).exp())).sqrt();
+    let sigma_u = g.accel * g.duration / change.max(1e-9);
+    let ratio = sigma_u / shape.sigma_horizontal.max(1e-9);
+    TurbulenceConfig {
+        sigma_horizontal: sigma_u,
+        sigma_vertical: shape.sigma_vertical * ratio,
+        ..shape
+    }
+}
+
 impl ErrorModel {
     /// Every source and fault on, at scale `scale`, for the budget `e_map`, `e_pos`.
     pub fn full(scale: f64, e_map: f64, e_pos: f64) -> Self {
@@ -81,11 +103,11 @@ impl ErrorModel {
 
     /// The run settings of this model over `base` (its seed, steady wind and extra time kept):
     /// GPS at `S · e_pos / 2` CEP, the paper's gust at `S · a_w` to random sides, turbulence at
-    /// `S` times the light level for a vehicle flying at `airspeed` at `altitude`.
+    /// `S` times [`budget_turbulence`] for a vehicle flying at `airspeed` at `altitude`.
     pub fn sim_config(&self, base: &SimConfig, airspeed: f64, altitude: f64) -> SimConfig {
         let s = self.scale.max(0.0);
         let turbulence = self.turbulence.then(|| {
-            let t = TurbulenceConfig::low_altitude(TURBULENCE_W20, altitude, airspeed);
+            let t = budget_turbulence(airspeed, altitude);
             TurbulenceConfig {
                 sigma_horizontal: s * t.sigma_horizontal,
                 sigma_vertical: s * t.sigma_vertical,
@@ -349,6 +371,18 @@ mod tests {
             assert_eq!(v.lost_at.is_some(), i == lost);
             assert_eq!(v.commands.len(), usize::from(i != lost));
         }
+    }
+
+    #[test]
+    fn budget_turbulence_displaces_like_the_budget_gust() {
+        let t = budget_turbulence(7.5, 30.0);
+        let tau = t.length_horizontal / 7.5;
+        let d = GustConfig::PAPER.duration;
+        let change = t.sigma_horizontal * (2.0 * (1.0 - (-d / tau).exp())).sqrt();
+        let displacement = 0.5 * change * d;
+        assert!((displacement - GustConfig::PAPER.open_loop_displacement()).abs() < 1e-9);
+        assert!(t.sigma_horizontal > 0.5 && t.sigma_horizontal < 1.0, "{t:?}");
+        assert!(t.sigma_vertical < t.sigma_horizontal);
     }
 
     #[test]

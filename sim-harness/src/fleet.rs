@@ -298,11 +298,14 @@ struct Flyer<'a> {
     /// Per true obstacle `[dx, dy, g]` (empty: as mapped).
     shifts: &'a [[f64; 3]],
     lost: bool,
-    max_core_xt: f64,
+    max_usage: f64,
     /// Onset of the margin alarm episode under way (level above normal).
     margin_onset: Option<f64>,
     min_cl_alarm: Option<f64>,
     first_contact: Option<(f64, Option<f64>)>,
+    /// Last time the core's lost-link alarm was up.
+    link_lost_t: f64,
+    contact_blind: bool,
     autopilot: Box<Autopilot>,
     truth: VehicleState,
     gps: GpsError,
@@ -389,10 +392,12 @@ impl<'a> Flyer<'a> {
             cursor: FaultCursor::default(),
             shifts,
             lost: false,
-            max_core_xt: 0.0,
+            max_usage: 0.0,
             margin_onset: None,
             min_cl_alarm: None,
             first_contact: None,
+            link_lost_t: f64::NEG_INFINITY,
+            contact_blind: false,
             autopilot,
             truth,
             gps,
@@ -537,7 +542,7 @@ impl<'a> Flyer<'a> {
             FlightState::Follow | FlightState::Hold | FlightState::Fallback
         );
         if following {
-            self.max_core_xt = self.max_core_xt.max(f64::from(out.cross_track));
+            self.max_usage = self.max_usage.max(f64::from(out.usage));
         }
         self.sample::<TRACE>(t, &out.reference, following, config.skip_bounds, world);
         if TRACE {
@@ -622,6 +627,7 @@ impl<'a> Flyer<'a> {
             }
             if v < 0.0 && self.first_contact.is_none() {
                 self.first_contact = Some((t, self.margin_onset));
+                self.contact_blind = t - self.link_lost_t <= crate::faults::LINK_RECOVERY_S;
             }
             if TRACE && let Some(r) = self.rec.as_mut() {
                 r.clearance(t, p, v, self.cl_threshold);
@@ -677,6 +683,7 @@ impl<'a> Flyer<'a> {
             self.alarms.blob_rejected_steps += 1;
         }
         if a.lost_link {
+            self.link_lost_t = t;
             self.alarms.lost_link_steps += 1;
         }
         if a.conflict {
@@ -744,9 +751,10 @@ impl<'a> Flyer<'a> {
             transitions: self.transitions,
             alarms: self.alarms,
             lost: self.lost,
-            max_core_cross_track: self.max_core_xt,
+            max_usage: self.max_usage,
             first_contact_t: self.first_contact.map(|c| c.0),
             contact_alarm_t: self.first_contact.and_then(|c| c.1),
+            contact_blind: self.contact_blind,
             min_clearance_alarm_t: self.min_cl_alarm,
         }
     }

@@ -98,13 +98,16 @@ pub struct VehicleMetrics {
     pub alarms: AlarmsSeen,
     /// Whether the fault model removed the vehicle during the run ([`crate::faults`]).
     pub lost: bool,
-    /// Largest cross-track error the core itself estimated against its active route while
-    /// following it, m (what the margin monitor sees).
-    pub max_core_cross_track: f64,
+    /// Largest corridor usage of the core's margin monitor while following (estimated
+    /// cross-track over the tracking allowance `w − e_pos` of the leg; ≥ 1 is a breach).
+    pub max_usage: f64,
     /// First time the true clearance fell below zero (contact with a true obstacle), s.
     pub first_contact_t: Option<f64>,
     /// Onset of the margin alarm (level above normal) that was up at the first contact, s.
     pub contact_alarm_t: Option<f64>,
+    /// Whether the first contact came while the core's lost-link alarm was up or within
+    /// [`crate::faults::LINK_RECOVERY_S`] after it cleared (flying on dead reckoning).
+    pub contact_blind: bool,
     /// Onset of the margin alarm that was up at the closest approach (`min_clearance_t`), s.
     pub min_clearance_alarm_t: Option<f64>,
 }

@@ -350,9 +350,8 @@ impl Autopilot {
         }
     }
 
-    /// Plans and enters the return to base. If no return can be planned, a vehicle that lost its
-    /// link and follows its route keeps following it (it ends at the base); otherwise it holds
-    /// where it is.
+    /// Plans and enters the return to base. If no return can be planned, a vehicle following its
+    /// route keeps following it (it ends at the base); otherwise it holds where it is.
     pub(super) fn return_home(&mut self, t: f32, pos: &Vec3, leg: Option<usize>) {
         let route = &self.mission.route;
         let (ahead, hw, heading) = match leg.and_then(|i| Some((route.get(i)?, route.get(i + 1)?)))
@@ -400,12 +399,13 @@ impl Autopilot {
                 self.fallback = FallbackCause::Off;
                 self.set_state(t, FlightState::Return);
             }
-            Err(_) if self.link_lost && self.mission.route.len() >= 2 && self.is_flying_route() => {
-                // The link is lost and the route being flown is intact and ends at the base:
-                // keep flying it. On dead reckoning a planned corridor is safer than a circle
-                // around a drifting estimate, and a fixed-wing's circle may not fit it.
+            Err(_) if self.mission.route.len() >= 2 && self.is_flying_route() => {
+                // The route being flown is intact and ends at the base: keep flying it. Its
+                // corridor is planned, flyable and clear of the buffered obstacles; a circle
+                // where the vehicle happens to be is none of that (a fixed-wing's may not fit,
+                // and on dead reckoning it circles a drifting estimate).
                 self.events.push(t, EventKind::ReturnFailed);
-                self.return_refused = true;
+                self.return_refused = self.link_lost;
             }
             Err(_) => {
                 self.events.push(t, EventKind::ReturnFailed);

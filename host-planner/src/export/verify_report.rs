@@ -84,8 +84,9 @@ pub struct BudgetUse {
     pub map: f64,
     /// Largest horizontal GPS error per flight over `e_pos`.
     pub gps: Option<Quantiles>,
-    /// Largest cross-track error the cores estimated per flight over `e_wind` (the tracking
-    /// allowance: wind, gusts, turbulence, turns).
+    /// Largest corridor usage of the cores' margin monitors per flight: the estimated
+    /// cross-track over the leg's tracking allowance `w − e_pos` (wind, gusts, turbulence,
+    /// turns; ≥ 1 is a breach).
     pub tracking: Option<Quantiles>,
 }
 
@@ -135,6 +136,9 @@ pub struct Summary {
     pub contact_flights: usize,
     /// Vehicle-flights that touched a true obstacle.
     pub contact_vehicle_flights: usize,
+    /// Contact flights whose first contact came on dead reckoning (link lost, or within
+    /// `LINK_RECOVERY_S` after it came back).
+    pub contact_flights_dead_reckoning: usize,
     /// Smallest true clearance per vehicle-flight, m.
     pub clearance: Option<Quantiles>,
     /// Smallest separation per flight, m.
@@ -143,6 +147,9 @@ pub struct Summary {
     pub separation_minimum_m: f64,
     /// Flights below it.
     pub separation_loss_flights: usize,
+    /// Of those, the ones whose closest approach came after the others were told of the lost
+    /// vehicle (flying contingencies).
+    pub separation_loss_after_contingency: usize,
     /// Flights in which a vehicle that was not lost did not finish.
     pub incomplete_flights: usize,
     /// Budget used per source.
@@ -167,6 +174,17 @@ pub fn summarize(campaign: &Campaign, plan: &str, records: &[FlightRecord]) -> S
         .filter(|c| **c < 0.0)
         .count();
     let sep_min = campaign.separation_m();
+    let contact_flights_dead_reckoning = records
+        .iter()
+        .filter(|r| r.contact_t.is_some() && r.contact_blind)
+        .count();
+    let separation_loss_after_contingency = records
+        .iter()
+        .filter(|r| {
+            r.separation_loss
+                && matches!((r.min_separation_t, r.loss_told_t), (Some(a), Some(b)) if a >= b)
+        })
+        .count();
     let separation_loss_flights = records.iter().filter(|r| r.separation_loss).count();
     let mut order: Vec<&FlightRecord> = records.iter().collect();
     order.sort_by(|a, b| {
@@ -227,10 +245,12 @@ pub fn summarize(campaign: &Campaign, plan: &str, records: &[FlightRecord]) -> S
         config: *campaign.config(),
         contact_flights,
         contact_vehicle_flights,
+        contact_flights_dead_reckoning,
         clearance,
         separation: Quantiles::of(records.iter().filter_map(|r| r.min_separation)),
         separation_minimum_m: sep_min,
         separation_loss_flights,
+        separation_loss_after_contingency,
         incomplete_flights: records.iter().filter(|r| r.incomplete).count(),
         budget_used: BudgetUse {
             map: o.scale,
@@ -277,13 +297,16 @@ fn verdict(s: &Summary) -> String {
         } else {
             let _ = write!(
                 v,
-                "FAIL at S = {}: {} of {} flights touched a true obstacle, {} lost separation \
-                 (< {:.2} m); smallest true clearance {min}",
+                "FAIL at S = {}: {} of {} flights touched a true obstacle ({} on dead reckoning \
+                 after a lost link), {} lost separation (< {:.2} m; {} after a contingency \
+                 switch); smallest true clearance {min}",
                 s.scale,
                 s.contact_flights,
                 s.flights,
+                s.contact_flights_dead_reckoning,
                 s.separation_loss_flights,
-                s.separation_minimum_m
+                s.separation_minimum_m,
+                s.separation_loss_after_contingency
             );
         }
     } else {
@@ -373,8 +396,9 @@ pub fn markdown(s: &Summary, wall_s: f64, threads: usize, vehicle_steps: u64) ->
         c.wind.gust.map_or(0.0, |g| g.accel),
         match c.wind.turbulence {
             Some(t) => format!(
-                "Dryden turbulence (MIL-F-8785C low altitude, light, × S): σ {:.2} m/s \
-                 horizontal, {:.2} m/s vertical, L {:.0} m / {:.0} m",
+                "Dryden turbulence (MIL-F-8785C low-altitude scales; S × the intensity whose \
+                 1-σ change over the gust's 5 s displaces the vehicle as far as the budget's \
+                 gust): σ {:.2} m/s horizontal, {:.2} m/s vertical, L {:.0} m / {:.0} m",
                 t.sigma_horizontal, t.sigma_vertical, t.length_horizontal, t.length_vertical
             ),
             None => "no turbulence".into(),
@@ -413,7 +437,7 @@ pub fn markdown(s: &Summary, wall_s: f64, threads: usize, vehicle_steps: u64) ->
     m.push_str(&q_row("separation per flight", s.separation, " m"));
     m.push_str(&q_row("GPS error / e_pos", s.budget_used.gps, ""));
     m.push_str(&q_row(
-        "core cross-track / e_wind",
+        "margin monitor usage (≥ 1: breach)",
         s.budget_used.tracking,
         "",
     ));
@@ -453,8 +477,16 @@ pub fn markdown(s: &Summary, wall_s: f64, threads: usize, vehicle_steps: u64) ->
     );
     let _ = writeln!(
         m,
-        "* losses of separation (< {:.2} m): {} flights",
-        s.separation_minimum_m, s.separation_loss_flights
+        "* of the contacts, on dead reckoning (the vehicle's link lost, or back for less than \
+         {} s): {}",
+        sortie_sim::faults::LINK_RECOVERY_S,
+        s.contact_flights_dead_reckoning
+    );
+    let _ = writeln!(
+        m,
+        "* losses of separation (< {:.2} m): {} flights, {} of them after the fleet was told of \
+         the lost vehicle",
+        s.separation_minimum_m, s.separation_loss_flights, s.separation_loss_after_contingency
     );
     let _ = writeln!(
         m,
@@ -505,8 +537,8 @@ pub fn markdown(s: &Summary, wall_s: f64, threads: usize, vehicle_steps: u64) ->
 /// `flights.csv`: one line per flight.
 pub fn flights_csv(records: &[FlightRecord]) -> String {
     let mut s = String::from(
-        "flight,seed,min_clearance_m,vehicle,t_s,contact_t_s,contact_alarm_lead_s,\
-         closest_alarm_lead_s,min_separation_m,separation_loss,incomplete,gps_used,\
+        "flight,seed,min_clearance_m,vehicle,t_s,contact_t_s,contact_dead_reckoning,\
+         contact_alarm_lead_s,closest_alarm_lead_s,min_separation_m,separation_loss,incomplete,gps_used,\
          tracking_used,lost_vehicle,lost_link_vehicle\n",
     );
     let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.3}"));
@@ -514,13 +546,14 @@ pub fn flights_csv(records: &[FlightRecord]) -> String {
     for r in records {
         let _ = writeln!(
             s,
-            "{},{},{:.4},{},{},{},{},{},{},{},{},{:.4},{:.4},{},{}",
+            "{},{},{:.4},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{},{}",
             r.index,
             r.seed,
             r.min_clearance,
             r.min_clearance_vehicle,
             f(r.min_clearance_t),
             f(r.contact_t),
+            u8::from(r.contact_blind),
             f(r.contact_alarm_lead),
             f(r.closest_alarm_lead),
             f(r.min_separation),

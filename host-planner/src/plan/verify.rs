@@ -117,6 +117,13 @@ pub struct FlightRecord {
     pub contact_t: Option<f64>,
     /// Lead of the margin alarm up at that contact, s.
     pub contact_alarm_lead: Option<f64>,
+    /// Whether that contact came on dead reckoning: while the vehicle's link was lost or within
+    /// `LINK_RECOVERY_S` after it was restored.
+    pub contact_blind: bool,
+    /// When the smallest separation happened, s.
+    pub min_separation_t: Option<f64>,
+    /// When the other vehicles were told of the loss (`VehicleLost`), s.
+    pub loss_told_t: Option<f64>,
     /// Smallest separation between two airborne vehicles, m.
     pub min_separation: Option<f64>,
     /// Whether it fell below the onboard separation minimum.
@@ -125,7 +132,8 @@ pub struct FlightRecord {
     pub incomplete: bool,
     /// Largest horizontal GPS error over the fleet, as a fraction of `e_pos`.
     pub gps_used: f64,
-    /// Largest cross-track error the cores estimated, as a fraction of `e_wind`.
+    /// Largest corridor usage of the cores' margin monitors: estimated cross-track over the
+    /// tracking allowance `w − e_pos` of the leg (≥ 1: breach).
     pub tracking_used: f64,
     /// Largest true cross-track from the planned route while following it, m.
     pub max_cross_track: f64,
@@ -148,7 +156,6 @@ pub struct Campaign {
     model: ErrorModel,
     config: SimConfig,
     options: VerifyOptions,
-    e_wind: f64,
     separation_m: f64,
 }
 
@@ -230,7 +237,6 @@ impl Campaign {
             model,
             config,
             options,
-            e_wind: f64::from(budget.e_wind),
             separation_m: f64::from(failsafe.separation),
         })
     }
@@ -325,7 +331,7 @@ impl Campaign {
         let contact = m
             .vehicles
             .iter()
-            .filter_map(|v| v.first_contact_t.map(|t| (t, v.contact_alarm_t)))
+            .filter_map(|v| v.first_contact_t.map(|t| (t, v.contact_alarm_t, v.contact_blind)))
             .min_by(|a, b| a.0.total_cmp(&b.0));
         let e_pos = self.model.e_pos.max(1e-9);
         let one_based = |k: usize| u8::try_from(k + 1).unwrap_or(u8::MAX);
@@ -339,6 +345,13 @@ impl Campaign {
             closest_alarm_lead: lead(wv.min_clearance_t, wv.min_clearance_alarm_t),
             contact_t: contact.map(|c| c.0),
             contact_alarm_lead: contact.and_then(|c| c.1.map(|o| c.0 - o)),
+            contact_blind: contact.is_some_and(|c| c.2),
+            min_separation_t: m.min_separation_t,
+            loss_told_t: faults
+                .lost_vehicle
+                .and_then(|k| faults.vehicles.get(k))
+                .and_then(|v| v.lost_at)
+                .map(|t| t + sortie_sim::faults::DETECTION_DELAY_S),
             min_separation: m.min_separation,
             separation_loss: m.min_separation.is_some_and(|s| s < self.separation_m),
             incomplete: !m.all_completed(),
@@ -351,9 +364,8 @@ impl Campaign {
             tracking_used: m
                 .vehicles
                 .iter()
-                .map(|v| v.max_core_cross_track)
-                .fold(0.0, f64::max)
-                / self.e_wind.max(1e-9),
+                .map(|v| v.max_usage)
+                .fold(0.0, f64::max),
             max_cross_track: m.max_cross_track(),
             alarmed_vehicles: u8::try_from(
                 m.vehicles
