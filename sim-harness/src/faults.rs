@@ -381,7 +381,10 @@ mod tests {
         let change = t.sigma_horizontal * (2.0 * (1.0 - (-d / tau).exp())).sqrt();
         let displacement = 0.5 * change * d;
         assert!((displacement - GustConfig::PAPER.open_loop_displacement()).abs() < 1e-9);
-        assert!(t.sigma_horizontal > 0.5 && t.sigma_horizontal < 1.0, "{t:?}");
+        assert!(
+            t.sigma_horizontal > 0.5 && t.sigma_horizontal < 1.0,
+            "{t:?}"
+        );
         assert!(t.sigma_vertical < t.sigma_horizontal);
     }
 

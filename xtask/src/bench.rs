@@ -82,6 +82,12 @@ const BENCHES: &[Bench] = &[
         about: "plans in steady wind × 8 directions × 3 maps, both profiles: refused, or flown 20 times",
     },
     Bench {
+        name: "verify",
+        package: "sortie-planner",
+        target: "verify",
+        about: "`sortie verify` at S = 1 (10^5 vehicle-flights over the real maps), 1.5 and 2",
+    },
+    Bench {
         name: "cities",
         package: "sortie-planner",
         target: "cities",

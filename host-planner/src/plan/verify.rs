@@ -331,7 +331,10 @@ impl Campaign {
         let contact = m
             .vehicles
             .iter()
-            .filter_map(|v| v.first_contact_t.map(|t| (t, v.contact_alarm_t, v.contact_blind)))
+            .filter_map(|v| {
+                v.first_contact_t
+                    .map(|t| (t, v.contact_alarm_t, v.contact_blind))
+            })
             .min_by(|a, b| a.0.total_cmp(&b.0));
         let e_pos = self.model.e_pos.max(1e-9);
         let one_based = |k: usize| u8::try_from(k + 1).unwrap_or(u8::MAX);
@@ -361,11 +364,7 @@ impl Campaign {
                 .map(|v| v.max_gps_error)
                 .fold(0.0, f64::max)
                 / e_pos,
-            tracking_used: m
-                .vehicles
-                .iter()
-                .map(|v| v.max_usage)
-                .fold(0.0, f64::max),
+            tracking_used: m.vehicles.iter().map(|v| v.max_usage).fold(0.0, f64::max),
             max_cross_track: m.max_cross_track(),
             alarmed_vehicles: u8::try_from(
                 m.vehicles
