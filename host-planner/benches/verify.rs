@@ -137,12 +137,12 @@ fn main() {
     println!();
     println!(
         "S = 1: {per_plan} flights per issued plan. Contacts: flights touching a true obstacle \
-         (of them on dead reckoning after a lost link). Clearance: smallest true clearance per \
+         (of them of a lost link: on dead reckoning, or not yet back at a normal margin). Clearance: smallest true clearance per \
          vehicle-flight, m."
     );
     println!();
     println!(
-        "| profile | map | vehicle-flights | contacts (dead reckoning) | separation losses (after a contingency) | min | 0.1 % | 1 % | median | wall s | vehicle-steps/s |"
+        "| profile | map | vehicle-flights | contacts (of a lost link) | separation losses (after a contingency) | min | 0.1 % | 1 % | median | wall s | vehicle-steps/s |"
     );
     println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut all_vf = 0u64;
@@ -151,7 +151,7 @@ fn main() {
     let mut written = false;
     for (profile, map, p) in &plans {
         let (c, records, wall) = campaign(p, per_plan, 1.0);
-        let s = verify_report::summarize(&c, map, &records);
+        let s = verify_report::summarize(&c, map, &records, "");
         let steps: u64 = records.iter().map(|r| r.vehicle_steps).sum();
         all_vf += s.vehicle_flights;
         all_contacts += s.contact_flights;
@@ -198,7 +198,7 @@ fn main() {
     for (profile, map, p) in &plans {
         for scale in [1.5, 2.0] {
             let (c, records, _) = campaign(p, beyond, scale);
-            let s = verify_report::summarize(&c, map, &records);
+            let s = verify_report::summarize(&c, map, &records, "");
             let a = &s.alarms;
             let leads: Vec<f64> = records
                 .iter()

@@ -191,6 +191,42 @@ fn main() {
         "traced (run_traced, 1 s samples), 4 vehicles, 16 runs: {:.1} cpu ns/step, {samples} samples",
         1e9 * cpu / steps as f64
     );
+    // The verification model (`sortie verify`): the same 4-vehicle fleet with every error
+    // source at its budget and one vehicle and one link lost per flight, on 2 threads.
+    {
+        use rayon::prelude::*;
+        use sortie_sim::faults::{ErrorModel, FlightFaults};
+        let (missions, world) = fleet_missions(4);
+        let world = World::with_map_error(world.obstacles().to_vec(), WorldOptions::default(), 6.0)
+            .expect("valid bench world");
+        let fleet = Fleet::from_missions(missions, 50.0).expect("valid bench fleet");
+        let model = ErrorModel::full(1.0, 6.0, 4.0);
+        let cfg = model.sim_config(&config, 7.5, 30.0);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("thread pool");
+        let cpu0 = cpu_seconds();
+        let start = Instant::now();
+        let steps: u64 = pool.install(|| {
+            (0..64u64)
+                .into_par_iter()
+                .map(|i| {
+                    let seed = sortie_sim::seed::run_seed(7, i);
+                    let faults = FlightFaults::draw(&model, &fleet, world.obstacles().len(), seed);
+                    let c = SimConfig { seed, ..cfg };
+                    sortie_sim::run_faulted(&fleet, &world, &c, &faults).vehicle_steps
+                })
+                .sum()
+        });
+        let secs = start.elapsed().as_secs_f64();
+        let cpu = cpu_seconds() - cpu0;
+        println!(
+            "verification model (faults, moved obstacles, turbulence), 4 vehicles, 64 flights, 2 threads: {:.3e} wall vehicle-steps/s, {:.1} cpu ns/step",
+            steps as f64 / secs,
+            1e9 * cpu / steps as f64
+        );
+    }
     let (missions, _) = fleet_missions(16);
     println!();
     for neighbours in [0usize, 3, 15] {

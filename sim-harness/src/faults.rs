@@ -30,9 +30,6 @@ use crate::wind::{GustConfig, GustSide, TurbulenceConfig, WindConfig};
 
 /// Mean time between GPS events of one kind per vehicle at `S = 1`, minutes.
 pub const EVENT_MINUTES: f64 = 2.0;
-/// After a lost link ends, how long a contact still counts as one of the dead reckoning (the
-/// vehicle returning to its corridor), s.
-pub const LINK_RECOVERY_S: f64 = 5.0;
 /// Time from a vehicle's loss to the others' `VehicleLost` command, s.
 pub const DETECTION_DELAY_S: f64 = 2.0;
 /// The RNG stream of a flight's fault draws (vehicle streams are their ids, below 16).

@@ -303,8 +303,8 @@ struct Flyer<'a> {
     margin_onset: Option<f64>,
     min_cl_alarm: Option<f64>,
     first_contact: Option<(f64, Option<f64>)>,
-    /// Last time the core's lost-link alarm was up.
-    link_lost_t: f64,
+    /// The link was lost and the vehicle has not been back at a normal margin since.
+    blind: bool,
     contact_blind: bool,
     autopilot: Box<Autopilot>,
     truth: VehicleState,
@@ -396,7 +396,7 @@ impl<'a> Flyer<'a> {
             margin_onset: None,
             min_cl_alarm: None,
             first_contact: None,
-            link_lost_t: f64::NEG_INFINITY,
+            blind: false,
             contact_blind: false,
             autopilot,
             truth,
@@ -627,7 +627,7 @@ impl<'a> Flyer<'a> {
             }
             if v < 0.0 && self.first_contact.is_none() {
                 self.first_contact = Some((t, self.margin_onset));
-                self.contact_blind = t - self.link_lost_t <= crate::faults::LINK_RECOVERY_S;
+                self.contact_blind = self.blind;
             }
             if TRACE && let Some(r) = self.rec.as_mut() {
                 r.clearance(t, p, v, self.cl_threshold);
@@ -673,6 +673,7 @@ impl<'a> Flyer<'a> {
     fn count_alarms(&mut self, a: &sortie_core::autopilot::Alarms, t: f64) {
         if a.margin == MarginLevel::Normal {
             self.margin_onset = None;
+            self.blind &= a.lost_link;
         } else {
             self.margin_onset.get_or_insert(t);
             self.alarms.margin_steps += 1;
@@ -683,7 +684,7 @@ impl<'a> Flyer<'a> {
             self.alarms.blob_rejected_steps += 1;
         }
         if a.lost_link {
-            self.link_lost_t = t;
+            self.blind = true;
             self.alarms.lost_link_steps += 1;
         }
         if a.conflict {

@@ -105,8 +105,9 @@ pub struct VehicleMetrics {
     pub first_contact_t: Option<f64>,
     /// Onset of the margin alarm (level above normal) that was up at the first contact, s.
     pub contact_alarm_t: Option<f64>,
-    /// Whether the first contact came while the core's lost-link alarm was up or within
-    /// [`crate::faults::LINK_RECOVERY_S`] after it cleared (flying on dead reckoning).
+    /// Whether the first contact came on the consequences of a lost link: while the core's
+    /// lost-link alarm was up, or after it cleared but before the margin monitor was back at
+    /// `Normal` (the vehicle still returning to its corridor).
     pub contact_blind: bool,
     /// Onset of the margin alarm that was up at the closest approach (`min_clearance_t`), s.
     pub min_clearance_alarm_t: Option<f64>,

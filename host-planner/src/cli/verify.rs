@@ -182,7 +182,14 @@ fn verify_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<()> {
     let wall = t0.elapsed().as_secs_f64();
     let steps: u64 = records.iter().map(|r| r.vehicle_steps).sum();
     let plan_name = args.plan.display().to_string();
-    let summary = verify_report::summarize(&campaign, &plan_name, &records);
+    let mut extra = String::new();
+    if let Some(w) = args.wind {
+        extra.push_str(&format!(" --wind {},{}", w.speed, w.from_deg));
+    }
+    if args.partial {
+        extra.push_str(" --partial");
+    }
+    let summary = verify_report::summarize(&campaign, &plan_name, &records, &extra);
     let clearances: Vec<f64> = records
         .iter()
         .flat_map(|r| r.vehicle_clearances.iter().copied())

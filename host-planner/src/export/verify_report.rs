@@ -136,8 +136,8 @@ pub struct Summary {
     pub contact_flights: usize,
     /// Vehicle-flights that touched a true obstacle.
     pub contact_vehicle_flights: usize,
-    /// Contact flights whose first contact came on dead reckoning (link lost, or within
-    /// `LINK_RECOVERY_S` after it came back).
+    /// Contact flights whose first contact came of a lost link (link lost, or back but the
+    /// vehicle not yet at a normal margin).
     pub contact_flights_dead_reckoning: usize,
     /// Smallest true clearance per vehicle-flight, m.
     pub clearance: Option<Quantiles>,
@@ -162,8 +162,14 @@ pub struct Summary {
     pub verdict: String,
 }
 
-/// Summarises `records` of `campaign` over the plan folder `plan` (as the user named it).
-pub fn summarize(campaign: &Campaign, plan: &str, records: &[FlightRecord]) -> Summary {
+/// Summarises `records` of `campaign` over the plan folder `plan` (as the user named it);
+/// `extra_flags` (e.g. ` --wind 4,270`) are what the replay commands need beyond the model's.
+pub fn summarize(
+    campaign: &Campaign,
+    plan: &str,
+    records: &[FlightRecord],
+    extra_flags: &str,
+) -> Summary {
     let o = campaign.options();
     let vehicles = campaign.fleet().len();
     let flights = records.len() as u64;
@@ -206,7 +212,7 @@ pub fn summarize(campaign: &Campaign, plan: &str, records: &[FlightRecord]) -> S
             lost_vehicle: r.lost_vehicle,
             lost_link_vehicle: r.lost_link_vehicle,
             replay: format!(
-                "sortie simulate {plan} --scale {} --seed {}{flags} --run {} --trace flight-{}.geojson",
+                "sortie simulate {plan} --scale {} --seed {}{flags}{extra_flags} --run {} --trace flight-{}.geojson",
                 o.scale, o.seed, r.index, r.index
             ),
         })
@@ -297,7 +303,7 @@ fn verdict(s: &Summary) -> String {
         } else {
             let _ = write!(
                 v,
-                "FAIL at S = {}: {} of {} flights touched a true obstacle ({} on dead reckoning \
+                "FAIL at S = {}: {} of {} flights touched a true obstacle ({} of a lost link \
                  after a lost link), {} lost separation (< {:.2} m; {} after a contingency \
                  switch); smallest true clearance {min}",
                 s.scale,
@@ -477,9 +483,8 @@ pub fn markdown(s: &Summary, wall_s: f64, threads: usize, vehicle_steps: u64) ->
     );
     let _ = writeln!(
         m,
-        "* of the contacts, on dead reckoning (the vehicle's link lost, or back for less than \
-         {} s): {}",
-        sortie_sim::faults::LINK_RECOVERY_S,
+        "* of the contacts, of a lost link (on dead reckoning, or back but not yet at a normal \
+         margin): {}",
         s.contact_flights_dead_reckoning
     );
     let _ = writeln!(

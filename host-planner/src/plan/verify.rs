@@ -117,8 +117,8 @@ pub struct FlightRecord {
     pub contact_t: Option<f64>,
     /// Lead of the margin alarm up at that contact, s.
     pub contact_alarm_lead: Option<f64>,
-    /// Whether that contact came on dead reckoning: while the vehicle's link was lost or within
-    /// `LINK_RECOVERY_S` after it was restored.
+    /// Whether that contact came of a lost link: while the vehicle's link was lost, or after it
+    /// came back but before its margin monitor was back at `Normal`.
     pub contact_blind: bool,
     /// When the smallest separation happened, s.
     pub min_separation_t: Option<f64>,
@@ -388,7 +388,7 @@ impl Campaign {
         let mut out = Vec::with_capacity(usize::try_from(n).unwrap_or(0));
         let mut start = 0;
         while start < n && !stop.load(Ordering::Relaxed) {
-            let end = (start + BLOCK * 8).min(n);
+            let end = (start + BLOCK).min(n);
             let block: Vec<FlightRecord> = (start..end)
                 .into_par_iter()
                 .map(|i| {
