@@ -2,7 +2,8 @@
 //! `sortie plan` plans 4 vehicles (seed 1, calm air); every issued plan is then verified as
 //! `sortie verify` does (every error source at S × its budget, one vehicle and one link lost per
 //! flight, seed 7): at S = 1 with `SORTIE_BENCH_VERIFY_VEHICLE_FLIGHTS` vehicle-flights in all
-//! (default 100,000, shared equally by the issued plans), and at S = 1.5 and 2 with
+//! (default 100,000, shared equally by the issued plans), again at S = 1 with the error sources
+//! only (no vehicle and no link lost), and at S = 1.5 and 2 with
 //! `SORTIE_BENCH_VERIFY_BEYOND_FLIGHTS` flights per plan (default 500). The report of the first
 //! S = 1 campaign is written to `docs/verify/` (report.md, report.json and its figures).
 //! Run with `cargo xtask bench verify` (release profile).
@@ -37,7 +38,10 @@ fn env_u64(name: &str, default: u64) -> u64 {
 }
 
 fn campaign(p: &plan::Plan, flights: u64, scale: f64) -> (Campaign, Vec<FlightRecord>, f64) {
-    let options = VerifyOptions::full(flights, scale, SEED, [0.0; 3]);
+    campaign_with(p, VerifyOptions::full(flights, scale, SEED, [0.0; 3]))
+}
+
+fn campaign_with(p: &plan::Plan, options: VerifyOptions) -> (Campaign, Vec<FlightRecord>, f64) {
     let c = Campaign::new(p.blobs.clone(), &p.obstacles_enu, options).expect("a campaign");
     let t0 = Instant::now();
     let records = c.fly(&AtomicU64::new(0), &AtomicBool::new(false));
@@ -184,6 +188,32 @@ fn main() {
     println!(
         "S = 1 in all: {all_vf} vehicle-flights, {all_contacts} flights with a contact, {all_wall:.0} s"
     );
+    println!();
+    println!(
+        "S = 1, the error sources only (no vehicle and no link lost): {per_plan} flights per \
+         issued plan."
+    );
+    println!();
+    println!(
+        "| profile | map | vehicle-flights | contacts | separation losses | min | 0.1 % | 1 % | median | wall s |"
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for (profile, map, p) in &plans {
+        let options = VerifyOptions {
+            lose_vehicle: false,
+            lost_link: false,
+            ..VerifyOptions::full(per_plan, 1.0, SEED, [0.0; 3])
+        };
+        let (c, records, wall) = campaign_with(p, options);
+        let s = verify_report::summarize(&c, map, &records, " --no-vehicle-loss --no-lost-link");
+        println!(
+            "| {profile} | {map} | {} | {} | {} | {} | {wall:.1} |",
+            s.vehicle_flights,
+            s.contact_flights,
+            s.separation_loss_flights,
+            q(&s)
+        );
+    }
     println!();
     println!(
         "Beyond the budget: {beyond} flights per plan. Excursion: a flight touching a true \

@@ -334,7 +334,9 @@ fn losses_of_separation_are_logged_for_both_vehicles() {
 fn margin_alarms_and_failsafes_are_events() {
     // 1 km timed at 10 m/s = vmax in a 3 m/s crosswind: the plan cannot be flown and the vehicle
     // drifts ~12 m off track (issue 2's finding); in a 6 m corridor the margin monitor climbs to a
-    // breach and the core's failsafe takes over.
+    // breach and the core's failsafe takes over: the hold circle does not fit the corridor, so the
+    // fixed-wing flies on; after the breach limit the return to base cannot be planned (no
+    // roadmap), so it keeps following the route.
     let p = fixed_wing();
     let z = p.alt_nominal;
     let plan = VehicleProfile { vmax: 10.0, ..p };
@@ -360,14 +362,12 @@ fn margin_alarms_and_failsafes_are_events() {
         "{:#?}",
         v.events
     );
-    let fs = v
-        .events
-        .iter()
-        .find(|e| e.kind == "failsafe")
-        .expect("a failsafe state change");
-    assert!(fs.detail.ends_with("-> Hold"), "{}", fs.detail);
+    for kind in ["breach_fly_on", "breach_limit", "return_failed"] {
+        assert!(k.contains(&kind), "{kind}: {k:?}");
+    }
     // Samples carry the state and the margin level.
-    assert!(v.samples.iter().any(|s| s.state == "Hold"));
+    assert!(v.samples.iter().all(|s| s.state != "Hold"));
+    assert!(v.samples.iter().any(|s| s.state == "Follow"));
     assert!(v.samples.iter().any(|s| s.margin == "Breach"));
     // Events are in time order.
     assert!(v.events.windows(2).all(|w| w[0].t <= w[1].t));

@@ -223,7 +223,7 @@ fn verify_refuses_bad_options_and_never_writes_into_the_plan() {
         (
             vec!["verify", plan_s, "--out", plan_s],
             1,
-            "not created by `sortie verify`",
+            "never overwritten",
         ),
         (
             vec!["verify", plan_s, "--out", plan_s, "--force"],
@@ -263,7 +263,7 @@ fn ctrl_c_writes_a_partial_report() {
     let bin = sortie();
     let (dir, plan) = plan("verify-interrupt");
     let out_dir = dir.join("out");
-    let mut child = Command::new(&bin)
+    let child = Command::new(&bin)
         .args([
             "verify",
             plan.to_str().unwrap(),
@@ -294,7 +294,7 @@ fn ctrl_c_writes_a_partial_report() {
         serde_json::from_slice(&std::fs::read(out_dir.join("report.json")).unwrap()).unwrap();
     assert_eq!(json["partial"], true);
     let flown = json["flights"].as_u64().unwrap();
-    assert!(flown < 50_000 && flown % 256 == 0, "{flown}");
+    assert!(flown < 50_000 && flown.is_multiple_of(256), "{flown}");
     let md = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
     assert!(md.contains("PARTIAL"), "{md}");
 }

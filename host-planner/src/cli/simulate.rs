@@ -77,7 +77,7 @@ pub struct Args {
     /// Plan-directory mode: fly `sortie verify`'s scenario at scale S (every error source at S
     /// times its budget, one vehicle and one link lost) instead of the budget-level runs;
     /// `--cep`, `--gust` do not apply.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     scale: Option<f64>,
     /// With --scale: fly only flight I of the campaign with base seed --seed (a replay of
     /// `sortie verify`'s flight I), with --trace if given.

@@ -28,7 +28,12 @@ pub struct Args {
     #[arg(long, default_value_t = 1000)]
     flights: u64,
     /// Every error source at S times its budget value (1: the budget; 1.5, 2: beyond it).
-    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
     scale: f64,
     /// Base seed of the campaign (flight i has seed run_seed(SEED, i)).
     #[arg(long, default_value_t = 0)]
@@ -117,12 +122,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .collect();
     let mut inputs: Vec<(&str, &Path)> = vec![("PLAN_DIR", args.plan.as_path())];
     inputs.extend(plan_files.iter().map(|p| ("plan file", p.as_path())));
-    output::OutputDir::claim_for(&args.out, OWNER, args.force, &inputs, |out| {
+    // A failed verdict is a result, not a failed run: the folder keeps its report and marker,
+    // and the exit code says it after the report is written.
+    let failed = output::OutputDir::claim_for(&args.out, OWNER, args.force, &inputs, |out| {
         verify_into(&args, out)
-    })
+    })?;
+    match failed {
+        Some(why) => bail!("{why}"),
+        None => Ok(()),
+    }
 }
 
-fn verify_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<()> {
+/// Flies the campaign and writes its report into the claimed folder; `Some(why)` when the
+/// campaign was interrupted or, at `--scale` ≤ 1, failed.
+fn verify_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<Option<String>> {
     use sortie_planner::plan::fly;
     let d = fly::load_plan_dir(&args.plan, !args.partial)?;
     for note in &d.unchecked {
@@ -255,15 +268,15 @@ fn verify_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<()> {
         out.path().join("report.md").display()
     );
     if summary.partial {
-        bail!(
+        return Ok(Some(format!(
             "interrupted after {} of {} flights: the report in {} is partial",
             summary.flights,
             summary.flights_requested,
             out.path().display()
-        );
+        )));
     }
     if s <= 1.0 && (summary.contact_flights > 0 || summary.separation_loss_flights > 0) {
-        bail!("{}", summary.verdict);
+        return Ok(Some(summary.verdict));
     }
-    Ok(())
+    Ok(None)
 }

@@ -303,9 +303,9 @@ fn verdict(s: &Summary) -> String {
         } else {
             let _ = write!(
                 v,
-                "FAIL at S = {}: {} of {} flights touched a true obstacle ({} of a lost link \
-                 after a lost link), {} lost separation (< {:.2} m; {} after a contingency \
-                 switch); smallest true clearance {min}",
+                "FAIL at S = {}: {} of {} flights touched a true obstacle ({} of a lost link), \
+                 {} lost separation (< {:.2} m; {} after a contingency switch); smallest true \
+                 clearance {min}",
                 s.scale,
                 s.contact_flights,
                 s.flights,

@@ -358,13 +358,13 @@ impl OutputDir {
 
     /// [`OutputDir::claim`]s `dir`, runs `work` in it, and [`OutputDir::abandon`]s the folder
     /// if the work fails: what `plan`, `roadmap` and `demo` do with their output.
-    pub fn claim_for<E: From<OutputError>>(
+    pub fn claim_for<T, E: From<OutputError>>(
         dir: &Path,
         owner: Owner,
         force: bool,
         inputs: &[(&str, &Path)],
-        work: impl FnOnce(&OutputDir) -> Result<(), E>,
-    ) -> Result<(), E> {
+        work: impl FnOnce(&OutputDir) -> Result<T, E>,
+    ) -> Result<T, E> {
         let out = Self::claim(dir, owner, force, inputs)?;
         let result = work(&out);
         if result.is_err() {
