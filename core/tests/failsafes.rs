@@ -543,43 +543,8 @@ fn lost_vehicle_switches_to_its_contingency_retimed_from_now() {
         (r[2].t - r[1].t - 50.0 / 8.0).abs() < 1e-3,
         "contingency timing kept"
     );
-    // Vehicle 1 of the survivors {0, 1} (rank 1) flies its new route on layer #1, 40 m.
-    assert!(r.iter().all(|w| w.pos[2] == 40.0));
-    assert!(has(&run.events, |e| matches!(
-        e,
-        EventKind::Layer { altitude } if *altitude == 40.0
-    )));
-    assert!(near(final_pos(&run), [50.0, 50.0, 40.0], 2.0));
+    assert!(near(final_pos(&run), [50.0, 50.0, 30.0], 2.0));
     assert_eq!(run.ap.lost_vehicles(), 1 << 2);
-}
-
-#[test]
-fn survivors_fly_their_contingencies_on_layers_by_rank() {
-    // Vehicle 1 of 3 losing vehicle 0: survivors {1, 2}, it ranks first: layer #0, 30 m.
-    let m = scenario_mission(FailsafeAction::HoldOnCentreline);
-    let w = World {
-        commands: vec![(10.0, Command::VehicleLost(0))],
-        ..Default::default()
-    };
-    let run = fly(&m, &[common::contingency_for(0)], &w, 50.0);
-    assert!(has(&run.events, |e| matches!(
-        e,
-        EventKind::Contingency { lost: 0, .. }
-    )));
-    assert!(run.ap.mission().route.iter().all(|w| w.pos[2] == 30.0));
-    // With more survivors than layers the planned altitude is kept.
-    let mut m = scenario_mission(FailsafeAction::HoldOnCentreline);
-    m.fleet_size = 5;
-    let w = World {
-        commands: vec![(10.0, Command::VehicleLost(2))],
-        ..Default::default()
-    };
-    let run = fly(&m, &[common::contingency_for(2)], &w, 50.0);
-    assert!(has(&run.events, |e| matches!(
-        e,
-        EventKind::Contingency { lost: 2, .. }
-    )));
-    assert!(run.ap.mission().route.iter().all(|w| w.pos[2] == 30.0));
 }
 
 #[test]

@@ -574,10 +574,9 @@ fn lost_vehicle_switches_to_its_contingency() {
             o.events
         );
         assert!(o.min_clearance > 0.0);
-        // Re-timed from t = 10 s on leg (50, 0) → (50, 25): the circuit now starts and ends there,
-        // on layer #1 (45 m): vehicle 1 ranks second of the survivors {0, 1}.
+        // Re-timed from t = 10 s on leg (50, 0) → (50, 25): the circuit now starts and ends there.
         assert!(
-            near(o.last, [50.0, 25.0, 45.0], 6.0),
+            near(o.last, [50.0, 25.0, 30.0], 6.0),
             "ended at {:?}",
             o.last
         );

@@ -123,9 +123,6 @@ impl Autopilot {
             self.return_home(t, pos, None);
             return false;
         }
-        if !preflight {
-            self.spread_over_layers(t);
-        }
         let n = u16::try_from(self.mission.route.len()).unwrap_or(u16::MAX);
         self.events.push(
             t,
@@ -141,35 +138,6 @@ impl Autopilot {
             self.set_state(t, FlightState::Follow);
         }
         true
-    }
-
-    /// A contingency's schedules are deconflicted for a loss at launch, not for the moment the
-    /// fleet switches in flight, when each survivor re-times its new route from where it is. So
-    /// in flight each survivor flies its new route on its own altitude layer: the layer whose
-    /// index is its rank among the survivors' ids (every survivor computes the same ranks), when
-    /// the blob has a layer for each survivor; otherwise at the planned altitude.
-    fn spread_over_layers(&mut self, t: f32) {
-        let fleet = self.mission.fleet_size.min(16);
-        let (mut rank, mut survivors) = (0usize, 0usize);
-        for id in 0..fleet {
-            if self.lost & (1u16 << id) == 0 {
-                survivors += 1;
-                if id < self.mission.vehicle_id {
-                    rank += 1;
-                }
-            }
-        }
-        let layers = &self.mission.layers.layers;
-        if survivors > layers.len() {
-            return;
-        }
-        let Some(&z) = layers.get(rank) else {
-            return;
-        };
-        for w in self.mission.route.iter_mut() {
-            w.pos.z = z;
-        }
-        self.events.push(t, EventKind::Layer { altitude: z });
     }
 
     /// A hold the breach failsafe chose ends by itself: once the vehicle has been back inside
