@@ -55,7 +55,25 @@ fn q(s: &Summary) -> String {
     }
 }
 
-fn write_report(dir: &str, c: &Campaign, records: &[FlightRecord], s: &Summary, wall: f64) {
+/// The plan folder name the report's replay commands use, and how to make it.
+fn plan_name(map: &str, profile: &str) -> (String, String) {
+    let name = format!("{}-{profile}", map.replace('.', "-"));
+    let how = format!(
+        "The plan: `sortie plan --map data/maps/{map} --vehicles 4 --seed 1 --profile {profile} \
+         --out {name}`; this campaign: `sortie verify {name} --flights FLIGHTS --seed {SEED}` \
+         (written by `cargo xtask bench verify`)."
+    );
+    (name, how)
+}
+
+fn write_report(
+    dir: &str,
+    how: &str,
+    c: &Campaign,
+    records: &[FlightRecord],
+    s: &Summary,
+    wall: f64,
+) {
     let out = root().join("docs/verify").join(dir);
     if std::fs::create_dir_all(&out).is_err() {
         eprintln!("cannot create {}", out.display());
@@ -73,10 +91,16 @@ fn write_report(dir: &str, c: &Campaign, records: &[FlightRecord], s: &Summary, 
         .filter_map(|r| r.contact_alarm_lead.or(r.closest_alarm_lead))
         .collect();
     let files = [
-        (
-            "report.md",
-            verify_report::markdown(s, wall, threads, steps),
-        ),
+        ("report.md", {
+            let md = verify_report::markdown(s, wall, threads, steps);
+            match md.split_once("\n\n") {
+                Some((title, rest)) => format!(
+                    "{title}\n\n{}\n\n{rest}",
+                    how.replace("FLIGHTS", &s.flights.to_string())
+                ),
+                None => md,
+            }
+        }),
         (
             "report.json",
             serde_json::to_string_pretty(s).unwrap_or_default() + "\n",
@@ -155,7 +179,8 @@ fn main() {
     let mut written = false;
     for (profile, map, p) in &plans {
         let (c, records, wall) = campaign(p, per_plan, 1.0);
-        let s = verify_report::summarize(&c, map, &records, "");
+        let (name, how) = plan_name(map, profile);
+        let s = verify_report::summarize(&c, &name, &records, "");
         let steps: u64 = records.iter().map(|r| r.vehicle_steps).sum();
         all_vf += s.vehicle_flights;
         all_contacts += s.contact_flights;
@@ -171,13 +196,7 @@ fn main() {
             steps as f64 / wall.max(1e-9)
         );
         if !written {
-            write_report(
-                &format!("{}-{profile}-s1", map.replace('.', "-")),
-                &c,
-                &records,
-                &s,
-                wall,
-            );
+            write_report(&format!("{name}-s1"), &how, &c, &records, &s, wall);
             written = true;
         }
     }
