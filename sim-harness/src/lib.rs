@@ -7,7 +7,8 @@
 //! clearance query). [`fleet`] flies one or many vehicles lock-step at the control period, each
 //! with its own `sortie_core::autopilot::Autopilot` (the harness never re-implements the
 //! controller), and [`metrics`] says what happened; [`trace`] records, on request, what each
-//! vehicle did over time; [`faults`] injects the verification campaign's errors and faults. [`montecarlo`] runs campaigns in parallel.
+//! vehicle did over time; [`faults`] injects the verification campaign's errors and faults;
+//! [`montecarlo`] runs campaigns in parallel.
 //!
 //! Everything random comes from one seed per run ([`seed`]): same inputs and seed, same metrics.
 #![warn(missing_docs)]
