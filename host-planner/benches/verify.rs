@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64};
 use std::time::Instant;
 
-use sortie_planner::export::verify_report::{self, Summary, histogram_svg};
+use sortie_planner::export::verify_report::{self, Summary};
 use sortie_planner::plan::verify::{Campaign, FlightRecord, VerifyOptions};
 use sortie_planner::plan::{self, PlanInputs};
 
@@ -80,60 +80,23 @@ fn write_report(
         return;
     }
     let steps: u64 = records.iter().map(|r| r.vehicle_steps).sum();
-    let threads = rayon::current_num_threads();
-    let clearances: Vec<f64> = records
-        .iter()
-        .flat_map(|r| r.vehicle_clearances.iter().copied())
-        .collect();
-    let separations: Vec<f64> = records.iter().filter_map(|r| r.min_separation).collect();
-    let leads: Vec<f64> = records
-        .iter()
-        .filter_map(|r| r.contact_alarm_lead.or(r.closest_alarm_lead))
-        .collect();
-    let files = [
-        ("report.md", {
-            let md = verify_report::markdown(s, wall, threads, steps);
-            match md.split_once("\n\n") {
-                Some((title, rest)) => format!(
-                    "{title}\n\n{}\n\n{rest}",
-                    how.replace("FLIGHTS", &s.flights.to_string())
-                ),
-                None => md,
-            }
-        }),
-        (
-            "report.json",
-            serde_json::to_string_pretty(s).unwrap_or_default() + "\n",
+    let md = verify_report::markdown(s, wall, rayon::current_num_threads(), steps);
+    let md = match md.split_once("\n\n") {
+        Some((title, rest)) => format!(
+            "{title}\n\n{}\n\n{rest}",
+            how.replace("FLIGHTS", &s.flights.to_string())
         ),
-        (
-            "fig_clearance.svg",
-            histogram_svg(
-                "Smallest clearance to the true obstacles per vehicle-flight",
-                "clearance, m",
-                &clearances,
-                &[(0.0, "contact")],
-            ),
-        ),
-        (
-            "fig_separation.svg",
-            histogram_svg(
-                "Smallest separation per flight",
-                "separation, m",
-                &separations,
-                &[(c.separation_m(), "minimum")],
-            ),
-        ),
-        (
-            "fig_lead_time.svg",
-            histogram_svg(
-                "Margin alarm lead before contact or the closest approach",
-                "lead time, s",
-                &leads,
-                &[],
-            ),
-        ),
-    ];
-    for (name, text) in files {
+        None => md,
+    };
+    let files = match verify_report::report_files(s, records, c.separation_m(), md) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("cannot write the report: {e}");
+            return;
+        }
+    };
+    // Every flight's line stays out of the repository.
+    for (name, text) in files.into_iter().filter(|(n, _)| *n != "flights.csv") {
         if let Err(e) = std::fs::write(out.join(name), text) {
             eprintln!("cannot write {}: {e}", out.join(name).display());
         }

@@ -294,17 +294,26 @@ impl SegmentGrid {
         self.inside = pairs.into_iter().map(|(_, o)| o).collect();
     }
 
+    /// The cell holding `p` (column, row, index), or `None` outside the grid (farther than the
+    /// cap from everything).
+    #[inline]
+    fn cell_of(&self, p: [f64; 2]) -> Option<(usize, usize, usize)> {
+        let fx = (p[0] - self.origin[0]) / self.cell;
+        let fy = (p[1] - self.origin[1]) / self.cell;
+        if !(fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64) {
+            return None;
+        }
+        let (ix, iy) = (fx as usize, fy as usize);
+        Some((ix, iy, iy * self.nx + ix))
+    }
+
     /// Signed distance from `p` to the segments, clamped to `[−cap, cap]`: positive outside,
     /// negative inside a closed ring (for polylines always ≥ 0).
     #[inline]
     pub fn signed_distance(&self, p: [f64; 2]) -> f64 {
-        let fx = (p[0] - self.origin[0]) / self.cell;
-        let fy = (p[1] - self.origin[1]) / self.cell;
-        if !(fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64) {
+        let Some((ix, iy, c)) = self.cell_of(p) else {
             return self.cap;
-        }
-        let (ix, iy) = (fx as usize, fy as usize);
-        let c = iy * self.nx + ix;
+        };
         let items = &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize];
         let mut best = self.cap * self.cap;
         if !self.closed {
@@ -349,13 +358,9 @@ impl SegmentGrid {
     /// ([`Self::with_slack`]). Each owner is signed on its own (inside: minus the distance to its
     /// edge) and lowered by its growth; the smallest wins.
     pub fn signed_distance_shifted(&self, p: [f64; 2], shifts: &[[f64; 3]]) -> f64 {
-        let fx = (p[0] - self.origin[0]) / self.cell;
-        let fy = (p[1] - self.origin[1]) / self.cell;
-        if !(fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64) {
+        let Some((ix, iy, c)) = self.cell_of(p) else {
             return self.cap;
-        }
-        let (ix, iy) = (fx as usize, fy as usize);
-        let c = iy * self.nx + ix;
+        };
         let items = &self.items[self.offsets[c] as usize..self.offsets[c + 1] as usize];
         let anchor = self.anchor(ix, iy);
         let ins: &[u32] = if self.closed {

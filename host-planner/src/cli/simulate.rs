@@ -345,13 +345,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// `sortie simulate <DIR> --scale S`: flights of `sortie verify`'s campaign (all of `--runs`,
 /// or `--run I` alone), through the same engine.
 fn simulate_scenario(args: &Args, scale: f64) -> anyhow::Result<()> {
-    use sortie_planner::plan::fly;
     use sortie_planner::plan::verify::Campaign;
     let dir = &args.blobs[0];
-    let d = fly::load_plan_dir(dir, !args.partial)?;
-    for note in &d.unchecked {
-        eprintln!("note: {}: {note}", dir.display());
-    }
+    let d = super::verify::load_plan(dir, args.partial)?;
     let wind = super::verify::steady_wind(args.wind, d.wind);
     let (first, count) = match args.run {
         Some(i) => (i, 1),
@@ -431,10 +427,7 @@ fn simulate_scenario(args: &Args, scale: f64) -> anyhow::Result<()> {
 fn simulate_dir(args: &Args) -> anyhow::Result<()> {
     use sortie_planner::plan::fly;
     let dir = &args.blobs[0];
-    let d = fly::load_plan_dir(dir, !args.partial)?;
-    for note in &d.unchecked {
-        eprintln!("note: {}: {note}", dir.display());
-    }
+    let d = super::verify::load_plan(dir, args.partial)?;
     let world = fly::world(&d.obstacles_enu)?;
     // The steady wind: `--wind`, else the wind the plan was made for (report.json), else calm.
     let (steady_wind, wind_from) = match (args.wind, d.wind) {

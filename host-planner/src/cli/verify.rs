@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use sortie_planner::export::verify_report::{self, flights_csv, histogram_svg, markdown};
+use sortie_planner::export::verify_report::{self, markdown};
 use sortie_planner::plan::output;
 use sortie_planner::plan::verify::{Campaign, VerifyOptions};
 
@@ -113,6 +113,15 @@ pub fn steady_wind(
     }
 }
 
+/// Reads a plan folder for flying (whole unless `partial`), printing what could not be checked.
+pub fn load_plan(dir: &Path, partial: bool) -> anyhow::Result<sortie_planner::plan::fly::PlanDir> {
+    let d = sortie_planner::plan::fly::load_plan_dir(dir, !partial)?;
+    for note in &d.unchecked {
+        eprintln!("note: {}: {note}", dir.display());
+    }
+    Ok(d)
+}
+
 /// Runs `sortie verify`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let plan_files: Vec<PathBuf> = std::fs::read_dir(&args.plan)
@@ -136,11 +145,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// Flies the campaign and writes its report into the claimed folder; `Some(why)` when the
 /// campaign was interrupted or, at `--scale` ≤ 1, failed.
 fn verify_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<Option<String>> {
-    use sortie_planner::plan::fly;
-    let d = fly::load_plan_dir(&args.plan, !args.partial)?;
-    for note in &d.unchecked {
-        eprintln!("note: {}: {note}", args.plan.display());
-    }
+    let d = load_plan(&args.plan, args.partial)?;
     let wind = steady_wind(args.wind, d.wind);
     let options = args
         .model
@@ -203,60 +208,15 @@ fn verify_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<Option<St
         extra.push_str(" --partial");
     }
     let summary = verify_report::summarize(&campaign, &plan_name, &records, &extra);
-    let clearances: Vec<f64> = records
-        .iter()
-        .flat_map(|r| r.vehicle_clearances.iter().copied())
-        .collect();
-    let separations: Vec<f64> = records.iter().filter_map(|r| r.min_separation).collect();
-    let leads: Vec<f64> = records
-        .iter()
-        .filter_map(|r| r.contact_alarm_lead.or(r.closest_alarm_lead))
-        .collect();
-    let s = summary.scale;
-    let files = vec![
-        (
-            "report.md".to_string(),
-            markdown(&summary, wall, threads, steps).into_bytes(),
-        ),
-        (
-            "report.json".to_string(),
-            (serde_json::to_string_pretty(&summary)? + "\n").into_bytes(),
-        ),
-        (
-            "flights.csv".to_string(),
-            flights_csv(&records).into_bytes(),
-        ),
-        (
-            "fig_clearance.svg".to_string(),
-            histogram_svg(
-                &format!("Smallest clearance to the true obstacles per vehicle-flight (S = {s})"),
-                "clearance, m",
-                &clearances,
-                &[(0.0, "contact")],
-            )
-            .into_bytes(),
-        ),
-        (
-            "fig_separation.svg".to_string(),
-            histogram_svg(
-                &format!("Smallest separation per flight (S = {s})"),
-                "separation, m",
-                &separations,
-                &[(campaign.separation_m(), "minimum")],
-            )
-            .into_bytes(),
-        ),
-        (
-            "fig_lead_time.svg".to_string(),
-            histogram_svg(
-                &format!("Margin alarm lead before contact or the closest approach (S = {s})"),
-                "lead time, s",
-                &leads,
-                &[],
-            )
-            .into_bytes(),
-        ),
-    ];
+    let files: Vec<(String, Vec<u8>)> = verify_report::report_files(
+        &summary,
+        &records,
+        campaign.separation_m(),
+        markdown(&summary, wall, threads, steps),
+    )?
+    .into_iter()
+    .map(|(name, text)| (name.to_string(), text.into_bytes()))
+    .collect();
     out.write(&files)?;
     println!("{}", summary.verdict);
     println!(
@@ -275,7 +235,8 @@ fn verify_into(args: &Args, out: &output::OutputDir) -> anyhow::Result<Option<St
             out.path().display()
         )));
     }
-    if s <= 1.0 && (summary.contact_flights > 0 || summary.separation_loss_flights > 0) {
+    if summary.scale <= 1.0 && (summary.contact_flights > 0 || summary.separation_loss_flights > 0)
+    {
         return Ok(Some(summary.verdict));
     }
     Ok(None)

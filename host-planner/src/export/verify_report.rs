@@ -539,6 +539,59 @@ pub fn markdown(s: &Summary, wall_s: f64, threads: usize, vehicle_steps: u64) ->
     m
 }
 
+/// Every file of a campaign's report as `sortie verify` names them: `report.md` (the given
+/// text: [`markdown`], possibly with lines added), `report.json`, `flights.csv` and the three
+/// figures. `separation_m` is the onboard separation minimum marked on the separation figure.
+pub fn report_files(
+    summary: &Summary,
+    records: &[FlightRecord],
+    separation_m: f64,
+    report_md: String,
+) -> Result<Vec<(&'static str, String)>, serde_json::Error> {
+    let clearances: Vec<f64> = records
+        .iter()
+        .flat_map(|r| r.vehicle_clearances.iter().copied())
+        .collect();
+    let separations: Vec<f64> = records.iter().filter_map(|r| r.min_separation).collect();
+    let leads: Vec<f64> = records
+        .iter()
+        .filter_map(|r| r.contact_alarm_lead.or(r.closest_alarm_lead))
+        .collect();
+    let s = summary.scale;
+    Ok(vec![
+        ("report.md", report_md),
+        ("report.json", serde_json::to_string_pretty(summary)? + "\n"),
+        ("flights.csv", flights_csv(records)),
+        (
+            "fig_clearance.svg",
+            histogram_svg(
+                &format!("Smallest clearance to the true obstacles per vehicle-flight (S = {s})"),
+                "clearance, m",
+                &clearances,
+                &[(0.0, "contact")],
+            ),
+        ),
+        (
+            "fig_separation.svg",
+            histogram_svg(
+                &format!("Smallest separation per flight (S = {s})"),
+                "separation, m",
+                &separations,
+                &[(separation_m, "minimum")],
+            ),
+        ),
+        (
+            "fig_lead_time.svg",
+            histogram_svg(
+                &format!("Margin alarm lead before contact or the closest approach (S = {s})"),
+                "lead time, s",
+                &leads,
+                &[],
+            ),
+        ),
+    ])
+}
+
 /// `flights.csv`: one line per flight.
 pub fn flights_csv(records: &[FlightRecord]) -> String {
     let mut s = String::from(
